@@ -1,0 +1,157 @@
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::io::{NpzArray, read_npz_array, write_npz};
+use crate::math::{Point3, Real, Vector3};
+use crate::shape::Normalization;
+
+/// One shape's training data, all in its unit-sphere frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainingSample {
+    /// Area-weighted surface points.
+    pub surface_points: Vec<Point3>,
+    /// Their face normals.
+    pub surface_normals: Vec<Vector3>,
+    /// Uniform points in `[-1, 1]^3`.
+    pub volume_points: Vec<Point3>,
+    /// Signed distance at each volume point.
+    pub volume_sdf: Vec<Real>,
+    /// Surface points with Gaussian offsets.
+    pub near_points: Vec<Point3>,
+    /// Signed distance at each near-surface point.
+    pub near_sdf: Vec<Real>,
+    /// The transform from the mesh's frame into the unit-sphere frame.
+    pub normalization: Normalization,
+}
+
+fn flatten3<T: std::ops::Index<usize, Output = Real>>(v: &[T]) -> Vec<Real> {
+    v.iter().flat_map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+fn rows3(path: &Path, name: &str) -> Result<Vec<[Real; 3]>> {
+    let (shape, data) = read_npz_array(path, name)?;
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(Error::format(
+            path,
+            format!("{name}: expected N×3, found {shape:?}"),
+        ));
+    }
+    Ok(data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+impl TrainingSample {
+    /// Write as `.npz` with the arrays `surface_points`, `surface_normals`, `volume_points`,
+    /// `volume_sdf`, `near_points`, `near_sdf` (f32) and `center` (3), `scale` (1).
+    pub fn write_npz(&self, path: &Path) -> Result<()> {
+        let sp = flatten3(
+            &self
+                .surface_points
+                .iter()
+                .map(|p| p.coords)
+                .collect::<Vec<_>>(),
+        );
+        let sn = flatten3(&self.surface_normals);
+        let vp = flatten3(
+            &self
+                .volume_points
+                .iter()
+                .map(|p| p.coords)
+                .collect::<Vec<_>>(),
+        );
+        let np = flatten3(
+            &self
+                .near_points
+                .iter()
+                .map(|p| p.coords)
+                .collect::<Vec<_>>(),
+        );
+        let c = [
+            self.normalization.center.x,
+            self.normalization.center.y,
+            self.normalization.center.z,
+        ];
+        let s = [self.normalization.scale];
+        let rows = |v: &[Real]| vec![(v.len() / 3) as u64, 3];
+        write_npz(
+            path,
+            &[
+                NpzArray {
+                    name: "surface_points",
+                    shape: rows(&sp),
+                    data: &sp,
+                },
+                NpzArray {
+                    name: "surface_normals",
+                    shape: rows(&sn),
+                    data: &sn,
+                },
+                NpzArray {
+                    name: "volume_points",
+                    shape: rows(&vp),
+                    data: &vp,
+                },
+                NpzArray {
+                    name: "volume_sdf",
+                    shape: vec![self.volume_sdf.len() as u64],
+                    data: &self.volume_sdf,
+                },
+                NpzArray {
+                    name: "near_points",
+                    shape: rows(&np),
+                    data: &np,
+                },
+                NpzArray {
+                    name: "near_sdf",
+                    shape: vec![self.near_sdf.len() as u64],
+                    data: &self.near_sdf,
+                },
+                NpzArray {
+                    name: "center",
+                    shape: vec![3],
+                    data: &c,
+                },
+                NpzArray {
+                    name: "scale",
+                    shape: vec![1],
+                    data: &s,
+                },
+            ],
+        )
+    }
+
+    /// Read what [`TrainingSample::write_npz`] wrote.
+    pub fn read_npz(path: &Path) -> Result<Self> {
+        let pts = |name| -> Result<Vec<Point3>> {
+            Ok(rows3(path, name)?.into_iter().map(Point3::from).collect())
+        };
+        let (_, volume_sdf) = read_npz_array(path, "volume_sdf")?;
+        let (_, near_sdf) = read_npz_array(path, "near_sdf")?;
+        let (_, c) = read_npz_array(path, "center")?;
+        let (_, s) = read_npz_array(path, "scale")?;
+        if c.len() != 3 || s.len() != 1 {
+            return Err(Error::format(path, "center must have 3 values and scale 1"));
+        }
+        let sample = TrainingSample {
+            surface_points: pts("surface_points")?,
+            surface_normals: rows3(path, "surface_normals")?
+                .into_iter()
+                .map(Vector3::from)
+                .collect(),
+            volume_points: pts("volume_points")?,
+            volume_sdf,
+            near_points: pts("near_points")?,
+            near_sdf,
+            normalization: Normalization {
+                center: Vector3::new(c[0], c[1], c[2]),
+                scale: s[0],
+            },
+        };
+        if sample.surface_points.len() != sample.surface_normals.len()
+            || sample.volume_points.len() != sample.volume_sdf.len()
+            || sample.near_points.len() != sample.near_sdf.len()
+        {
+            return Err(Error::format(path, "array lengths do not match"));
+        }
+        Ok(sample)
+    }
+}

@@ -1,0 +1,200 @@
+//! NumPy files: `.npy` point clouds (N×3, or N×6 with normals; f32 or f64) and `.npz`
+//! archives of named f32 arrays.
+
+use std::io::{Read, Seek};
+use std::path::Path;
+
+use npyz::WriterBuilder;
+use npyz::npz::{NpzArchive, NpzWriter};
+use npyz::{DType, NpyFile, TypeChar};
+
+use crate::error::{Error, Result};
+use crate::io::atomic::write_atomically;
+use crate::math::{Point3, Real, Vector3};
+use crate::shape::PointCloud;
+
+/// Read any float array (f32 or f64) as f32, with its shape.
+fn read_float_array<R: Read>(
+    path: &Path,
+    what: &str,
+    npy: NpyFile<R>,
+) -> Result<(Vec<u64>, Vec<Real>)> {
+    let shape = npy.shape().to_vec();
+    let data = match npy.dtype() {
+        DType::Plain(ts) if ts.type_char() == TypeChar::Float && ts.size_field() == 4 => npy
+            .into_vec::<f32>()
+            .map_err(|e| Error::format(path, format!("{what}: {e}")))?,
+        DType::Plain(ts) if ts.type_char() == TypeChar::Float && ts.size_field() == 8 => npy
+            .into_vec::<f64>()
+            .map_err(|e| Error::format(path, format!("{what}: {e}")))?
+            .into_iter()
+            .map(|v| v as Real)
+            .collect(),
+        other => {
+            return Err(Error::format(
+                path,
+                format!(
+                    "{what}: expected a float32 or float64 array, found dtype {}",
+                    other.descr()
+                ),
+            ));
+        }
+    };
+    let expected: u64 = shape.iter().product();
+    if data.len() as u64 != expected {
+        return Err(Error::format(
+            path,
+            format!(
+                "{what}: {} values for shape {shape:?} (truncated?)",
+                data.len()
+            ),
+        ));
+    }
+    Ok((shape, data))
+}
+
+fn rows_of_three(path: &Path, what: &str, shape: &[u64], data: &[Real]) -> Result<Vec<[Real; 3]>> {
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(Error::format(
+            path,
+            format!("{what}: expected an N×3 array, found shape {shape:?}"),
+        ));
+    }
+    Ok(data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+pub(crate) fn read_npy_cloud(path: &Path) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    if bytes.is_empty() {
+        return Err(Error::format(path, "file is empty"));
+    }
+    let npy = NpyFile::new(&bytes[..])
+        .map_err(|e| Error::format(path, format!("not a valid .npy file: {e}")))?;
+    let (shape, data) = read_float_array(path, "array", npy)?;
+    if shape.len() != 2 || (shape[1] != 3 && shape[1] != 6) {
+        return Err(Error::format(
+            path,
+            format!("expected an N×3 (or N×6 with normals) array, found shape {shape:?}"),
+        ));
+    }
+    let cols = shape[1] as usize;
+    let points = data
+        .chunks_exact(cols)
+        .map(|c| Point3::new(c[0], c[1], c[2]))
+        .collect();
+    let normals = (cols == 6).then(|| {
+        data.chunks_exact(6)
+            .map(|c| Vector3::new(c[3], c[4], c[5]))
+            .collect()
+    });
+    Ok((points, normals))
+}
+
+/// Read `points` and (when present) `normals` from an `.npz` archive.
+pub(crate) fn read_npz_cloud(path: &Path) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
+    let mut npz = open_npz(path)?;
+    let points =
+        read_npz_rows(path, &mut npz, &["points", "surface_points"])?.ok_or_else(|| {
+            Error::format(path, "archive has no 'points' (or 'surface_points') array")
+        })?;
+    let normals = read_npz_rows(path, &mut npz, &["normals", "surface_normals"])?;
+    Ok((
+        points.into_iter().map(Point3::from).collect(),
+        normals.map(|n| n.into_iter().map(Vector3::from).collect()),
+    ))
+}
+
+fn open_npz(path: &Path) -> Result<NpzArchive<std::io::BufReader<std::fs::File>>> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.len() == 0 {
+        return Err(Error::format(path, "file is empty"));
+    }
+    NpzArchive::open(path).map_err(|e| Error::format(path, format!("not a valid .npz file: {e}")))
+}
+
+fn read_npz_rows<R: Read + Seek>(
+    path: &Path,
+    npz: &mut NpzArchive<R>,
+    names: &[&str],
+) -> Result<Option<Vec<[Real; 3]>>> {
+    for name in names {
+        let found = npz
+            .by_name(name)
+            .map_err(|e| Error::format(path, format!("{name}: {e}")))?;
+        if let Some(npy) = found {
+            let (shape, data) = read_float_array(path, name, npy)?;
+            return rows_of_three(path, name, &shape, &data).map(Some);
+        }
+    }
+    Ok(None)
+}
+
+/// Read one named float array (any shape) from an `.npz` archive as f32.
+pub fn read_npz_array(path: &Path, name: &str) -> Result<(Vec<u64>, Vec<Real>)> {
+    let mut npz = open_npz(path)?;
+    let npy = npz
+        .by_name(name)
+        .map_err(|e| Error::format(path, format!("{name}: {e}")))?
+        .ok_or_else(|| Error::format(path, format!("archive has no '{name}' array")))?;
+    read_float_array(path, name, npy)
+}
+
+/// A named f32 array for [`write_npz`].
+pub struct NpzArray<'a> {
+    /// The array's name in the archive.
+    pub name: &'a str,
+    /// Its shape (row-major).
+    pub shape: Vec<u64>,
+    /// Its values, `shape.iter().product()` of them.
+    pub data: &'a [Real],
+}
+
+/// Write named f32 arrays into an `.npz` archive, atomically.
+pub fn write_npz(path: &Path, arrays: &[NpzArray<'_>]) -> Result<()> {
+    for a in arrays {
+        let n: u64 = a.shape.iter().product();
+        if n != a.data.len() as u64 {
+            return Err(Error::InvalidArgument(format!(
+                "array '{}' has {} values for shape {:?}",
+                a.name,
+                a.data.len(),
+                a.shape
+            )));
+        }
+    }
+    write_atomically(path, |w| {
+        let mut npz = NpzWriter::new(std::io::Cursor::new(Vec::new()));
+        for a in arrays {
+            let mut writer = npz
+                .array::<f32>(a.name, Default::default())?
+                .default_dtype()
+                .shape(&a.shape)
+                .begin_nd()?;
+            writer.extend(a.data.iter().copied())?;
+            writer.finish()?;
+        }
+        let bytes = npz.zip_writer().finish()?.into_inner();
+        std::io::Write::write_all(w, &bytes)
+    })
+}
+
+/// Write a point cloud as `.npy`: N×3 f32, or N×6 when it has normals.
+pub fn write_point_cloud_npy(path: &Path, cloud: &PointCloud) -> Result<()> {
+    let cols = if cloud.normals.is_some() { 6 } else { 3 };
+    let mut data = Vec::with_capacity(cloud.len() * cols);
+    for (i, p) in cloud.points.iter().enumerate() {
+        data.extend_from_slice(&[p.x, p.y, p.z]);
+        if let Some(n) = &cloud.normals {
+            data.extend_from_slice(&[n[i].x, n[i].y, n[i].z]);
+        }
+    }
+    write_atomically(path, |w| {
+        let mut writer = npyz::WriteOptions::<f32>::new()
+            .default_dtype()
+            .shape(&[cloud.len() as u64, cols as u64])
+            .writer(w)
+            .begin_nd()?;
+        writer.extend(data.iter().copied())?;
+        writer.finish()
+    })
+}

@@ -1,0 +1,272 @@
+//! PLY through ply-rs: ascii and binary (both endiannesses) in, ascii or binary out.
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+
+use ply_rs::parser::Parser;
+use ply_rs::ply::{DefaultElement, Property, PropertyAccess};
+
+use crate::error::{Error, Result};
+use crate::io::atomic::write_atomically;
+use crate::math::{Point3, Real, Vector3};
+use crate::shape::{PointCloud, TriMesh};
+
+/// How a PLY file is encoded when ggl writes one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PlyEncoding {
+    /// Human-readable text.
+    Ascii,
+    /// Binary, little endian (the default: compact and fast).
+    #[default]
+    BinaryLittleEndian,
+    /// Binary, big endian.
+    BinaryBigEndian,
+}
+
+#[derive(Default)]
+struct PlyVertex {
+    p: [f64; 3],
+    n: [f64; 3],
+}
+
+fn scalar(p: &Property) -> Option<f64> {
+    Some(match *p {
+        Property::Char(v) => v as f64,
+        Property::UChar(v) => v as f64,
+        Property::Short(v) => v as f64,
+        Property::UShort(v) => v as f64,
+        Property::Int(v) => v as f64,
+        Property::UInt(v) => v as f64,
+        Property::Float(v) => v as f64,
+        Property::Double(v) => v,
+        _ => return None,
+    })
+}
+
+impl PropertyAccess for PlyVertex {
+    fn new() -> Self {
+        Self::default()
+    }
+    fn set_property(&mut self, name: String, property: Property) {
+        let Some(v) = scalar(&property) else { return };
+        let slot = match name.as_str() {
+            "x" => &mut self.p[0],
+            "y" => &mut self.p[1],
+            "z" => &mut self.p[2],
+            "nx" => &mut self.n[0],
+            "ny" => &mut self.n[1],
+            "nz" => &mut self.n[2],
+            _ => return,
+        };
+        *slot = v;
+    }
+}
+
+#[derive(Default)]
+struct PlyFace {
+    indices: Vec<i64>,
+}
+
+impl PropertyAccess for PlyFace {
+    fn new() -> Self {
+        Self::default()
+    }
+    fn set_property(&mut self, name: String, property: Property) {
+        if name != "vertex_indices" && name != "vertex_index" {
+            return;
+        }
+        self.indices = match property {
+            Property::ListChar(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUChar(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListShort(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUShort(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListInt(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUInt(v) => v.into_iter().map(i64::from).collect(),
+            _ => return,
+        };
+    }
+}
+
+/// What a PLY file holds, as ggl reads it.
+pub(crate) struct PlyContent {
+    pub points: Vec<Point3>,
+    pub normals: Option<Vec<Vector3>>,
+    /// Polygons (any number of corners), as read.
+    pub faces: Vec<Vec<i64>>,
+    pub has_face_element: bool,
+}
+
+fn open(path: &Path) -> Result<BufReader<std::fs::File>> {
+    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    Ok(BufReader::new(f))
+}
+
+pub(crate) fn read_ply(path: &Path) -> Result<PlyContent> {
+    let mut r = open(path)?;
+    if r.fill_buf().map_err(|e| Error::io(path, e))?.is_empty() {
+        return Err(Error::format(path, "file is empty"));
+    }
+    let bad = |e: std::io::Error| Error::format(path, format!("not a valid PLY file: {e}"));
+    let header = Parser::<DefaultElement>::new()
+        .read_header(&mut r)
+        .map_err(bad)?;
+    let vparser = Parser::<PlyVertex>::new();
+    let fparser = Parser::<PlyFace>::new();
+    let oparser = Parser::<DefaultElement>::new();
+    let mut content = PlyContent {
+        points: Vec::new(),
+        normals: None,
+        faces: Vec::new(),
+        has_face_element: false,
+    };
+    let mut vertex_seen = false;
+    for (name, def) in &header.elements {
+        let truncated = |e: std::io::Error| {
+            Error::format(
+                path,
+                format!(
+                    "cannot read the {} {name} elements the header declares (truncated or malformed): {e}",
+                    def.count
+                ),
+            )
+        };
+        match name.as_str() {
+            "vertex" => {
+                vertex_seen = true;
+                for axis in ["x", "y", "z"] {
+                    if !def.properties.contains_key(axis) {
+                        return Err(Error::format(
+                            path,
+                            format!("vertex element has no '{axis}' property"),
+                        ));
+                    }
+                }
+                let verts = vparser
+                    .read_payload_for_element(&mut r, def, &header)
+                    .map_err(truncated)?;
+                let with_normals = ["nx", "ny", "nz"]
+                    .iter()
+                    .all(|k| def.properties.contains_key(*k));
+                content.points = verts
+                    .iter()
+                    .map(|v| Point3::new(v.p[0] as Real, v.p[1] as Real, v.p[2] as Real))
+                    .collect();
+                if with_normals {
+                    content.normals = Some(
+                        verts
+                            .iter()
+                            .map(|v| Vector3::new(v.n[0] as Real, v.n[1] as Real, v.n[2] as Real))
+                            .collect(),
+                    );
+                }
+            }
+            "face" => {
+                content.has_face_element = true;
+                if !def.properties.contains_key("vertex_indices")
+                    && !def.properties.contains_key("vertex_index")
+                {
+                    return Err(Error::format(
+                        path,
+                        "face element has neither 'vertex_indices' nor 'vertex_index'",
+                    ));
+                }
+                let faces = fparser
+                    .read_payload_for_element(&mut r, def, &header)
+                    .map_err(truncated)?;
+                content.faces = faces.into_iter().map(|f| f.indices).collect();
+            }
+            _ => {
+                oparser
+                    .read_payload_for_element(&mut r, def, &header)
+                    .map_err(truncated)?;
+            }
+        }
+    }
+    if !vertex_seen {
+        return Err(Error::format(path, "PLY file has no vertex element"));
+    }
+    Ok(content)
+}
+
+/// ply-rs 0.1.3 writes a binary list's length as the element count (a bug), so ggl writes
+/// PLY itself: a header, then the vertex and face records.
+fn write_ply_data(
+    path: &Path,
+    encoding: PlyEncoding,
+    points: &[Point3],
+    normals: Option<&[Vector3]>,
+    faces: Option<&[[u32; 3]]>,
+) -> Result<()> {
+    let format = match encoding {
+        PlyEncoding::Ascii => "ascii",
+        PlyEncoding::BinaryLittleEndian => "binary_little_endian",
+        PlyEncoding::BinaryBigEndian => "binary_big_endian",
+    };
+    let mut header = format!(
+        "ply\nformat {format} 1.0\ncomment written by ggl\nelement vertex {}\n\
+         property float x\nproperty float y\nproperty float z\n",
+        points.len()
+    );
+    if normals.is_some() {
+        header.push_str("property float nx\nproperty float ny\nproperty float nz\n");
+    }
+    if let Some(f) = faces {
+        header.push_str(&format!(
+            "element face {}\nproperty list uchar int vertex_indices\n",
+            f.len()
+        ));
+    }
+    header.push_str("end_header\n");
+    write_atomically(path, |w| {
+        w.write_all(header.as_bytes())?;
+        let f32_bytes = |v: f32| match encoding {
+            PlyEncoding::BinaryBigEndian => v.to_be_bytes(),
+            _ => v.to_le_bytes(),
+        };
+        let i32_bytes = |v: i32| match encoding {
+            PlyEncoding::BinaryBigEndian => v.to_be_bytes(),
+            _ => v.to_le_bytes(),
+        };
+        for (i, p) in points.iter().enumerate() {
+            let mut row = vec![p.x, p.y, p.z];
+            if let Some(n) = normals {
+                row.extend_from_slice(&[n[i].x, n[i].y, n[i].z]);
+            }
+            if encoding == PlyEncoding::Ascii {
+                let text: Vec<String> = row.iter().map(|v| v.to_string()).collect();
+                writeln!(w, "{}", text.join(" "))?;
+            } else {
+                for v in row {
+                    w.write_all(&f32_bytes(v))?;
+                }
+            }
+        }
+        for t in faces.unwrap_or(&[]) {
+            if encoding == PlyEncoding::Ascii {
+                writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;
+            } else {
+                w.write_all(&[3u8])?;
+                for &v in t {
+                    w.write_all(&i32_bytes(v as i32))?;
+                }
+            }
+        }
+        w.flush()
+    })
+}
+
+/// Write a triangle mesh as PLY.
+pub fn write_mesh_ply(path: &Path, mesh: &TriMesh, encoding: PlyEncoding) -> Result<()> {
+    write_ply_data(path, encoding, &mesh.vertices, None, Some(&mesh.triangles))
+}
+
+/// Write a point cloud (with its normals, if any) as PLY.
+pub fn write_point_cloud_ply(path: &Path, cloud: &PointCloud, encoding: PlyEncoding) -> Result<()> {
+    write_ply_data(
+        path,
+        encoding,
+        &cloud.points,
+        cloud.normals.as_deref(),
+        None,
+    )
+}

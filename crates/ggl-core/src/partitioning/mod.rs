@@ -1,0 +1,5 @@
+//! Spatial partitioning.
+
+mod bvh;
+
+pub use bvh::{Bvh, BvhNode};

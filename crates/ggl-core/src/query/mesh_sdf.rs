@@ -1,0 +1,430 @@
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use crate::bounding_volume::Aabb;
+use crate::error::Result;
+use crate::math::{Point3, Real, Vector3};
+use crate::partitioning::Bvh;
+use crate::query::point_triangle::{TriangleFeature, closest_point_on_triangle};
+use crate::query::ray_triangle::{ray_triangle, triangle_solid_angle};
+use crate::shape::TriMesh;
+
+/// How [`MeshSdf`] decides inside from outside.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SignMode {
+    /// Pseudo-normals when every edge is shared by exactly two triangles, else winding numbers.
+    #[default]
+    Auto,
+    /// Angle-weighted pseudo-normals (Bærentzen and Aanæs, 2005): exact on closed,
+    /// consistently oriented meshes.
+    PseudoNormal,
+    /// The generalised winding number (Jacobson et al., 2013) with the hierarchical dipole
+    /// approximation of Barill et al. (2018): right on open, non-watertight meshes too.
+    WindingNumber,
+}
+
+/// The result of a closest-point query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosestPoint {
+    /// The closest point on the mesh.
+    pub point: Point3,
+    /// Its distance to the query point.
+    pub distance: Real,
+    /// The triangle it lies on (an index into the mesh's triangles).
+    pub triangle: u32,
+    /// Where on that triangle it lies.
+    pub feature: TriangleFeature,
+}
+
+/// The result of a ray cast.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayHit {
+    /// Distance along the ray (in units of the direction's length).
+    pub t: Real,
+    /// The point hit.
+    pub point: Point3,
+    /// The triangle hit (an index into the mesh's triangles).
+    pub triangle: u32,
+    /// The unit normal of that triangle (counter-clockwise side).
+    pub normal: Vector3,
+}
+
+/// Far-field summary of a BVH node for winding numbers: its area vector, centre and radius.
+#[derive(Clone, Copy, Debug)]
+struct Dipole {
+    area_vector: Vector3,
+    area: Real,
+    center: Point3,
+    radius: Real,
+}
+
+/// Accuracy of the far-field approximation: a node is summarised when the query point is
+/// farther than `BETA` times its radius from its centre.
+const BETA: Real = 2.0;
+
+/// Signed distance, closest points, winding numbers and ray casts against a triangle mesh,
+/// accelerated by a BVH. Negative inside, positive outside.
+#[derive(Clone, Debug)]
+pub struct MeshSdf {
+    bvh: Bvh,
+    /// Triangles in BVH leaf order.
+    tris: Vec<[Point3; 3]>,
+    /// Original triangle index of each entry of `tris`.
+    ids: Vec<u32>,
+    /// Vertex indices of each entry of `tris`.
+    corners: Vec<[u32; 3]>,
+    face_normals: Vec<Vector3>,
+    edge_normals: Vec<[Vector3; 3]>,
+    vertex_normals: Vec<Vector3>,
+    dipoles: Vec<Dipole>,
+    closed: bool,
+    sign_mode: SignMode,
+}
+
+impl MeshSdf {
+    /// Build the acceleration structures for `mesh` (which must have a face of positive area).
+    pub fn new(mesh: &TriMesh) -> Result<Self> {
+        mesh.require_area()?;
+        let boxes: Vec<Aabb> = (0..mesh.triangles.len())
+            .map(|t| Aabb::from_points(&mesh.triangle(t)))
+            .collect();
+        let bvh = Bvh::build(&boxes);
+        let ids = bvh.primitives.clone();
+        let tris: Vec<[Point3; 3]> = ids.iter().map(|&t| mesh.triangle(t as usize)).collect();
+        let corners: Vec<[u32; 3]> = ids.iter().map(|&t| mesh.triangles[t as usize]).collect();
+        let face_normals: Vec<Vector3> = tris
+            .iter()
+            .map(|[a, b, c]| {
+                (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(0.0)
+                    .unwrap_or_else(Vector3::zeros)
+            })
+            .collect();
+
+        // Edge pseudo-normals: the sum of the normals of the faces sharing the edge.
+        let mut edge_sum: HashMap<(u32, u32), Vector3> = HashMap::with_capacity(tris.len() * 2);
+        for (t, c) in corners.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (c[k], c[(k + 1) % 3]);
+                *edge_sum
+                    .entry((a.min(b), a.max(b)))
+                    .or_insert_with(Vector3::zeros) += face_normals[t];
+            }
+        }
+        let edge_normals = corners
+            .iter()
+            .map(|c| {
+                std::array::from_fn(|k| {
+                    let (a, b) = (c[k], c[(k + 1) % 3]);
+                    edge_sum[&(a.min(b), a.max(b))]
+                })
+            })
+            .collect();
+
+        // Vertex pseudo-normals: face normals weighted by the incident angle.
+        let mut vertex_normals = vec![Vector3::zeros(); mesh.vertices.len()];
+        for (t, (tri, c)) in tris.iter().zip(&corners).enumerate() {
+            for k in 0..3 {
+                let e1 = tri[(k + 1) % 3] - tri[k];
+                let e2 = tri[(k + 2) % 3] - tri[k];
+                let angle = e1.angle(&e2);
+                if angle.is_finite() {
+                    vertex_normals[c[k] as usize] += face_normals[t] * angle;
+                }
+            }
+        }
+
+        let dipoles = build_dipoles(&bvh, &tris);
+        let closed = mesh.edge_report().is_closed();
+        Ok(MeshSdf {
+            bvh,
+            tris,
+            ids,
+            corners,
+            face_normals,
+            edge_normals,
+            vertex_normals,
+            dipoles,
+            closed,
+            sign_mode: SignMode::Auto,
+        })
+    }
+
+    /// Choose how the sign is decided.
+    pub fn with_sign_mode(mut self, mode: SignMode) -> Self {
+        self.sign_mode = mode;
+        self
+    }
+
+    /// Whether every edge of the mesh is shared by exactly two triangles.
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// The sign rule in effect (what [`SignMode::Auto`] resolved to).
+    pub fn effective_sign_mode(&self) -> SignMode {
+        match self.sign_mode {
+            SignMode::Auto if self.closed => SignMode::PseudoNormal,
+            SignMode::Auto => SignMode::WindingNumber,
+            m => m,
+        }
+    }
+
+    /// The box around the mesh.
+    pub fn aabb(&self) -> Aabb {
+        self.bvh.aabb()
+    }
+
+    /// The closest point of the mesh to `p`, as an index into `tris`.
+    #[inline]
+    fn closest_local(&self, p: &Point3) -> (Real, usize, Point3, TriangleFeature) {
+        let nodes = &self.bvh.nodes;
+        let mut best = (Real::MAX, 0usize, *p, TriangleFeature::Face);
+        let mut stack: [(u32, Real); 64] = [(0, 0.0); 64];
+        let mut top = 1;
+        stack[0] = (0, nodes[0].aabb.squared_distance(p));
+        while top > 0 {
+            top -= 1;
+            let (n, d) = stack[top];
+            if d >= best.0 {
+                continue;
+            }
+            let node = &nodes[n as usize];
+            if node.is_leaf() {
+                let s = node.start as usize;
+                for t in s..s + node.count as usize {
+                    let (q, f) = closest_point_on_triangle(p, &self.tris[t]);
+                    let d2 = (q - p).norm_squared();
+                    if d2 < best.0 {
+                        best = (d2, t, q, f);
+                    }
+                }
+            } else {
+                let l = node.start;
+                let dl = nodes[l as usize].aabb.squared_distance(p);
+                let dr = nodes[l as usize + 1].aabb.squared_distance(p);
+                // Push the farther child first so the nearer one is visited next.
+                let (near, far) = if dl <= dr {
+                    ((l, dl), (l + 1, dr))
+                } else {
+                    ((l + 1, dr), (l, dl))
+                };
+                if far.1 < best.0 && top < 64 {
+                    stack[top] = far;
+                    top += 1;
+                }
+                if near.1 < best.0 && top < 64 {
+                    stack[top] = near;
+                    top += 1;
+                }
+            }
+        }
+        best
+    }
+
+    /// The closest point of the mesh to `p`.
+    pub fn closest_point(&self, p: &Point3) -> ClosestPoint {
+        let (d2, t, q, f) = self.closest_local(p);
+        ClosestPoint {
+            point: q,
+            distance: d2.sqrt(),
+            triangle: self.ids[t],
+            feature: f,
+        }
+    }
+
+    /// Unsigned distance from `p` to the mesh.
+    pub fn distance(&self, p: &Point3) -> Real {
+        self.closest_local(p).0.sqrt()
+    }
+
+    /// The generalised winding number at `p`: about 1 inside, 0 outside.
+    pub fn winding_number(&self, p: &Point3) -> Real {
+        let nodes = &self.bvh.nodes;
+        let mut sum = 0.0;
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let n = stack[top] as usize;
+            let dip = &self.dipoles[n];
+            let d = dip.center - p;
+            let r = d.norm();
+            if r > BETA * dip.radius {
+                sum += dip.area_vector.dot(&d) / (r * r * r);
+                continue;
+            }
+            let node = &nodes[n];
+            if node.is_leaf() {
+                let s = node.start as usize;
+                for t in s..s + node.count as usize {
+                    sum += triangle_solid_angle(p, &self.tris[t]);
+                }
+            } else if top + 2 <= 64 {
+                stack[top] = node.start;
+                stack[top + 1] = node.start + 1;
+                top += 2;
+            }
+        }
+        sum / (4.0 * std::f32::consts::PI)
+    }
+
+    /// Whether `p` is inside the mesh, by the sign rule in effect.
+    pub fn contains(&self, p: &Point3) -> bool {
+        self.signed_distance(p) < 0.0
+    }
+
+    /// Signed distance from `p`: negative inside, positive outside.
+    pub fn signed_distance(&self, p: &Point3) -> Real {
+        let (d2, t, q, f) = self.closest_local(p);
+        let d = d2.sqrt();
+        let inside = match self.effective_sign_mode() {
+            SignMode::WindingNumber => self.winding_number(p) > 0.5,
+            _ => {
+                let n = match f {
+                    TriangleFeature::Face => self.face_normals[t],
+                    TriangleFeature::Edge(k) => self.edge_normals[t][k as usize],
+                    TriangleFeature::Vertex(k) => {
+                        self.vertex_normals[self.corners[t][k as usize] as usize]
+                    }
+                };
+                (p - q).dot(&n) < 0.0
+            }
+        };
+        if inside { -d } else { d }
+    }
+
+    /// Signed distances of many points, in parallel.
+    pub fn signed_distances(&self, points: &[Point3]) -> Vec<Real> {
+        let mut out = vec![0.0; points.len()];
+        out.par_chunks_mut(512)
+            .zip(points.par_chunks(512))
+            .for_each(|(o, p)| {
+                for (o, p) in o.iter_mut().zip(p) {
+                    *o = self.signed_distance(p);
+                }
+            });
+        out
+    }
+
+    /// Unsigned distances of many points, in parallel.
+    pub fn distances(&self, points: &[Point3]) -> Vec<Real> {
+        points
+            .par_iter()
+            .with_min_len(512)
+            .map(|p| self.distance(p))
+            .collect()
+    }
+
+    /// The first triangle hit by the ray `origin + t * dir`, `0 < t <= t_max`.
+    pub fn ray_cast(&self, origin: &Point3, dir: &Vector3, t_max: Real) -> Option<RayHit> {
+        let nodes = &self.bvh.nodes;
+        let inv = Vector3::new(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z);
+        let mut best: Option<(Real, usize)> = None;
+        let mut limit = t_max;
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &nodes[stack[top] as usize];
+            if node.aabb.ray_entry(origin, &inv, limit).is_none() {
+                continue;
+            }
+            if node.is_leaf() {
+                let s = node.start as usize;
+                for t in s..s + node.count as usize {
+                    if let Some((h, _, _)) = ray_triangle(origin, dir, &self.tris[t], limit) {
+                        limit = h;
+                        best = Some((h, t));
+                    }
+                }
+            } else if top + 2 <= 64 {
+                let l = node.start;
+                let el = nodes[l as usize].aabb.ray_entry(origin, &inv, limit);
+                let er = nodes[l as usize + 1].aabb.ray_entry(origin, &inv, limit);
+                match (el, er) {
+                    (Some(a), Some(b)) => {
+                        let (near, far) = if a <= b { (l, l + 1) } else { (l + 1, l) };
+                        stack[top] = far;
+                        stack[top + 1] = near;
+                        top += 2;
+                    }
+                    (Some(_), None) => {
+                        stack[top] = l;
+                        top += 1;
+                    }
+                    (None, Some(_)) => {
+                        stack[top] = l + 1;
+                        top += 1;
+                    }
+                    (None, None) => {}
+                }
+            }
+        }
+        best.map(|(t, i)| RayHit {
+            t,
+            point: origin + dir * t,
+            triangle: self.ids[i],
+            normal: self.face_normals[i],
+        })
+    }
+}
+
+fn build_dipoles(bvh: &Bvh, tris: &[[Point3; 3]]) -> Vec<Dipole> {
+    let mut dip = vec![
+        Dipole {
+            area_vector: Vector3::zeros(),
+            area: 0.0,
+            center: Point3::origin(),
+            radius: 0.0,
+        };
+        bvh.nodes.len()
+    ];
+    // Children always come after their parent, so a reverse sweep is bottom-up.
+    for n in (0..bvh.nodes.len()).rev() {
+        let node = &bvh.nodes[n];
+        if node.is_leaf() {
+            let range = node.start as usize..(node.start + node.count) as usize;
+            let mut area_vector = Vector3::zeros();
+            let mut weighted = Vector3::zeros();
+            let mut area_sum = 0.0;
+            for t in range.clone() {
+                let [a, b, c] = &tris[t];
+                let cross = (b - a).cross(&(c - a)) * 0.5;
+                let area = cross.norm();
+                area_vector += cross;
+                weighted += (a.coords + b.coords + c.coords) / 3.0 * area;
+                area_sum += area;
+            }
+            let center = if area_sum > 0.0 {
+                Point3::from(weighted / area_sum)
+            } else {
+                node.aabb.center()
+            };
+            let radius = range
+                .flat_map(|t| tris[t].iter().map(move |v| (v - center).norm()))
+                .fold(0.0, Real::max);
+            dip[n] = Dipole {
+                area_vector,
+                area: area_sum,
+                center,
+                radius,
+            };
+        } else {
+            let (l, r) = (dip[node.start as usize], dip[node.start as usize + 1]);
+            let (wl, wr) = (l.area.max(1e-30), r.area.max(1e-30));
+            let center = Point3::from((l.center.coords * wl + r.center.coords * wr) / (wl + wr));
+            let radius =
+                ((l.center - center).norm() + l.radius).max((r.center - center).norm() + r.radius);
+            dip[n] = Dipole {
+                area_vector: l.area_vector + r.area_vector,
+                area: l.area + r.area,
+                center,
+                radius,
+            };
+        }
+    }
+    dip
+}

@@ -1,0 +1,9 @@
+//! Point clouds, triangle meshes and the unit-sphere normalisation.
+
+mod normalization;
+mod point_cloud;
+mod tri_mesh;
+
+pub use normalization::Normalization;
+pub use point_cloud::PointCloud;
+pub use tri_mesh::TriMesh;

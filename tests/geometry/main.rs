@@ -1,0 +1,8 @@
+//! ggl-core against analytic answers.
+
+mod io;
+mod marching_cubes;
+mod metrics;
+mod sampling;
+mod sdf;
+mod shapes;

@@ -1,0 +1,149 @@
+use ggl_core::PointCloud;
+use ggl_core::marching_cubes::{
+    GridSpec, HierarchicalConfig, extract_dense, extract_hierarchical, polygonize_grid,
+};
+use ggl_core::math::{Point3, Real};
+use ggl_core::metrics::{NearestNeighbors, chamfer};
+use ggl_core::query::MeshSdf;
+use ggl_core::rng::seeded;
+use ggl_core::sampling::sample_surface;
+
+use crate::shapes::{sphere_sdf, torus_sdf};
+
+#[test]
+fn sphere_at_128_is_within_1e_3_chamfer_of_the_true_sphere() {
+    let r = 0.6;
+    let (mesh, stats) = extract_dense(&GridSpec::cube(128), &sphere_sdf(r)).unwrap();
+    assert_eq!(stats.evaluated_points, 129 * 129 * 129);
+    // Every vertex lies on the sphere up to interpolation error.
+    let worst = mesh
+        .vertices
+        .iter()
+        .map(|v| (v.coords.norm() - r).abs())
+        .fold(0.0, f32::max);
+    assert!(worst < 2e-4, "vertex off the sphere by {worst}");
+    // Chamfer between the surfaces themselves (unsquared, symmetric mean): mesh samples to
+    // the exact sphere, and exact sphere samples to the mesh.
+    let mut rng = seeded(1);
+    let pred = sample_surface(&mesh, 30_000, &mut rng).unwrap();
+    let to_sphere: f64 = pred
+        .points
+        .iter()
+        .map(|p| (p.coords.norm() - r).abs() as f64)
+        .sum::<f64>()
+        / 30_000.0;
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    let exact: Vec<Point3> = (0..30_000)
+        .map(|i| {
+            // Fibonacci sphere: evenly spread exact points.
+            let z = 1.0 - 2.0 * (i as f32 + 0.5) / 30_000.0;
+            let phi = i as f32 * 2.399_963;
+            let s = (1.0 - z * z).sqrt();
+            Point3::new(r * s * phi.cos(), r * s * phi.sin(), r * z)
+        })
+        .collect();
+    let to_mesh: f64 = sdf.distances(&exact).iter().map(|&d| d as f64).sum::<f64>() / 30_000.0;
+    let cd = 0.5 * (to_sphere + to_mesh);
+    assert!(cd < 1e-3, "surface chamfer {cd}");
+    // Normals: the sampled face normals against the exact radial ones.
+    let normals = exact.iter().map(|p| p.coords.normalize()).collect();
+    let truth = PointCloud::new(exact, Some(normals)).unwrap();
+    let m = chamfer(&pred, &truth, 0.02).unwrap();
+    assert!(m.ca_deg.unwrap() < 3.0, "chamfer angle {:?}", m.ca_deg);
+}
+
+#[test]
+fn extracted_surfaces_are_closed_and_face_outwards() {
+    let torus = torus_sdf(0.5, 0.2);
+    let oracle = move |p: &[Point3]| -> Vec<Real> { p.iter().map(&torus).collect() };
+    for res in [17, 32, 64] {
+        let (mesh, _) = extract_dense(&GridSpec::cube(res), &oracle).unwrap();
+        let r = mesh.edge_report();
+        assert!(r.is_closed(), "res {res}: {r:?}");
+        // Outward: each face normal points along the field's gradient (towards positive).
+        let mut agree = 0;
+        for t in 0..mesh.triangles.len() {
+            let [a, b, c] = mesh.triangle(t);
+            let centroid = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+            let n = mesh.triangle_normal(t);
+            let f = |p: Point3| oracle(&[p])[0];
+            agree += (f(centroid + n * 0.01) > f(centroid - n * 0.01)) as usize;
+        }
+        assert_eq!(agree, mesh.triangles.len(), "res {res}");
+    }
+}
+
+#[test]
+fn ambiguous_faces_stay_watertight() {
+    // Random values on a small grid give every ambiguous case; the result must still have
+    // every edge shared by exactly two triangles (the grid border is kept positive).
+    use rand::RngExt;
+    let mut rng = seeded(7);
+    for _ in 0..20 {
+        let grid = GridSpec::cube(10);
+        let n = grid.points_per_axis();
+        let mut values = vec![1.0f32; n * n * n];
+        for k in 1..n - 1 {
+            for j in 1..n - 1 {
+                for i in 1..n - 1 {
+                    values[grid.index(i, j, k)] = rng.random_range(-1.0..1.0);
+                }
+            }
+        }
+        let mesh = polygonize_grid(&grid, &values);
+        let r = mesh.edge_report();
+        assert!(
+            r.edges > 0 && r.boundary == 0 && r.non_manifold == 0,
+            "{r:?}"
+        );
+    }
+}
+
+#[test]
+fn hierarchical_matches_dense_with_far_fewer_points() {
+    let torus = torus_sdf(0.55, 0.15);
+    let oracle = move |p: &[Point3]| -> Vec<Real> { p.iter().map(&torus).collect() };
+    let grid = GridSpec::cube(128);
+    let (dense, ds) = extract_dense(&grid, &oracle).unwrap();
+    let (hier, hs) = extract_hierarchical(&grid, &oracle, &HierarchicalConfig::default()).unwrap();
+    assert_eq!(hs.levels, 3);
+    assert_eq!(hs.dense_points, ds.evaluated_points);
+    assert!(
+        hs.evaluated_fraction() < 0.2,
+        "evaluated {:.3}",
+        hs.evaluated_fraction()
+    );
+    // Same cells crossed: same counts, and vertices at the same places.
+    assert_eq!(dense.vertices.len(), hier.vertices.len());
+    assert_eq!(dense.triangles.len(), hier.triangles.len());
+    let index = NearestNeighbors::new(&dense.vertices);
+    let worst = index
+        .nearest(&hier.vertices)
+        .iter()
+        .map(|&(_, d)| d)
+        .fold(0.0, f32::max);
+    assert!(
+        worst < 1e-5,
+        "hierarchical vertex {worst} away from the dense one"
+    );
+    assert!(hier.edge_report().is_closed());
+}
+
+#[test]
+fn surface_leaving_the_grid_is_cut_open_not_broken() {
+    // A sphere larger than the box: its parts inside the grid are open at the border, and
+    // every interior edge is still shared by two triangles.
+    let (mesh, _) = extract_dense(&GridSpec::cube(24), &sphere_sdf(1.2)).unwrap();
+    let r = mesh.edge_report();
+    assert!(r.boundary > 0 && r.non_manifold == 0);
+}
+
+#[test]
+fn bad_oracle_values_are_errors() {
+    let nan = |p: &[Point3]| -> Vec<Real> { p.iter().map(|_| f32::NAN).collect() };
+    let err = extract_dense(&GridSpec::cube(8), &nan).unwrap_err();
+    assert!(err.to_string().contains("signed distance is NaN"), "{err}");
+    let short = |p: &[Point3]| -> Vec<Real> { vec![0.0; p.len() / 2] };
+    assert!(extract_dense(&GridSpec::cube(8), &short).is_err());
+    assert!(extract_dense(&GridSpec::cube(1), &sphere_sdf(0.5)).is_err());
+}
