@@ -1,1 +1,38 @@
+//! The real `ggl` binary, run in temporary folders.
 
+mod data_prepare;
+mod eval;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `ggl` binary cargo built for these tests.
+pub fn ggl() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ggl"))
+}
+
+/// A file of the repository.
+pub fn repo_file(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+}
+
+/// Run and return the output, with stdout and stderr as text.
+pub fn run(cmd: &mut Command) -> (Output, String, String) {
+    let out = cmd.output().expect("ggl runs");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out, stdout, stderr)
+}
+
+/// Assert a failure with a one-line error that mentions `needle`, and no panic.
+pub fn assert_clean_failure(out: &Output, stderr: &str, needle: &str) {
+    assert!(
+        !out.status.success(),
+        "expected failure, got success; stderr: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    assert!(stderr.starts_with("error: "), "stderr: {stderr}");
+    assert!(stderr.contains(needle), "stderr lacks {needle:?}: {stderr}");
+}

@@ -6,13 +6,19 @@
 //! ```
 //! use ggl_core::math::Point3;
 //! use ggl_core::marching_cubes::{GridSpec, extract_dense};
-//! use ggl_core::metrics::{chamfer, MetricsConfig};
+//! use ggl_core::metrics::chamfer;
+//! use ggl_core::rng::seeded;
+//! use ggl_core::sampling::sample_surface;
 //!
-//! // Mesh an analytic sphere of radius 0.5 and compare it with itself.
-//! let grid = GridSpec::cube(32);
+//! // Mesh an analytic sphere of radius 0.5 at two resolutions and compare the meshes.
 //! let sphere = |p: &[Point3]| -> Vec<f32> { p.iter().map(|q| q.coords.norm() - 0.5).collect() };
-//! let (mesh, _stats) = extract_dense(&grid, &sphere).unwrap();
-//! assert!(mesh.edge_report().is_closed());
+//! let (fine, _) = extract_dense(&GridSpec::cube(64), &sphere).unwrap();
+//! let (coarse, _) = extract_dense(&GridSpec::cube(16), &sphere).unwrap();
+//! assert!(fine.edge_report().is_closed());
+//! let a = sample_surface(&fine, 5000, &mut seeded(0)).unwrap();
+//! let b = sample_surface(&coarse, 5000, &mut seeded(1)).unwrap();
+//! let m = chamfer(&a, &b, 0.02).unwrap();
+//! assert!(m.cd_x100 < 2.0);
 //! ```
 #![deny(missing_docs)]
 

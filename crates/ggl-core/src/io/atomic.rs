@@ -25,6 +25,13 @@ where
     let file = w
         .into_inner()
         .map_err(|e| Error::io(path, e.into_error()))?;
+    // Temporary files are private (0600); give the result the usual permissions.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        file.set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| Error::io(path, e))?;
+    }
     file.sync_all().map_err(|e| Error::io(path, e))?;
     drop(file);
     tmp_path

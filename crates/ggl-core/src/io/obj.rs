@@ -10,7 +10,10 @@ use crate::shape::TriMesh;
 
 /// Vertices, optional normals (one per vertex) and triangles of every model in an OBJ file,
 /// merged into one mesh. Polygons are triangulated.
-pub(crate) fn read_obj(path: &Path) -> Result<(Vec<Point3>, Option<Vec<Vector3>>, Vec<[i64; 3]>)> {
+/// Positions, optional per-vertex normals, and triangles (indices not yet checked).
+pub(crate) type ObjContent = (Vec<Point3>, Option<Vec<Vector3>>, Vec<[i64; 3]>);
+
+pub(crate) fn read_obj(path: &Path) -> Result<ObjContent> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.len() == 0 {
         return Err(Error::format(path, "file is empty"));

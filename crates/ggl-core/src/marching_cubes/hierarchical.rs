@@ -49,7 +49,7 @@ pub fn extract_hierarchical(
     config: &HierarchicalConfig,
 ) -> Result<(TriMesh, MeshingStats)> {
     grid.validate()?;
-    if !(config.band >= 0.0) || config.coarse_resolution < 2 {
+    if config.band.is_nan() || config.band < 0.0 || config.coarse_resolution < 2 {
         return Err(Error::InvalidArgument(
             "hierarchical meshing needs band >= 0 and a coarse resolution of at least 2".into(),
         ));
@@ -57,7 +57,7 @@ pub fn extract_hierarchical(
     // Coarsest level: halve while even and above the requested coarse resolution.
     let mut coarse = grid.resolution;
     let mut levels = 1;
-    while coarse % 2 == 0 && coarse / 2 >= config.coarse_resolution {
+    while coarse.is_multiple_of(2) && coarse / 2 >= config.coarse_resolution {
         coarse /= 2;
         levels += 1;
     }

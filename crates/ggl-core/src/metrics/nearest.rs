@@ -1,11 +1,23 @@
+use std::sync::Arc;
+
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rayon::prelude::*;
 
 use crate::math::{Point3, Real};
 
 /// Nearest-neighbour queries against a fixed set of points (a k-d tree from kiddo).
+#[derive(Clone)]
 pub struct NearestNeighbors {
-    tree: ImmutableKdTree<Real, 3>,
+    tree: Arc<ImmutableKdTree<Real, 3>>,
+    len: usize,
+}
+
+impl std::fmt::Debug for NearestNeighbors {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NearestNeighbors")
+            .field("points", &self.len)
+            .finish()
+    }
 }
 
 impl NearestNeighbors {
@@ -13,8 +25,20 @@ impl NearestNeighbors {
     pub fn new(points: &[Point3]) -> Self {
         let entries: Vec<[Real; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
         NearestNeighbors {
-            tree: ImmutableKdTree::new_from_slice(&entries).expect("points to index"),
+            tree: Arc::new(ImmutableKdTree::new_from_slice(&entries).expect("points to index")),
+            len: points.len(),
         }
+    }
+
+    /// The index of the indexed point nearest to `q`, and its distance.
+    #[inline]
+    pub fn nearest_one(&self, q: &Point3) -> (usize, Real) {
+        let r = self
+            .tree
+            .query(&[q.x, q.y, q.z])
+            .nearest_one::<SquaredEuclidean<Real>>()
+            .execute();
+        (r.item as usize, r.distance.sqrt())
     }
 
     /// For each query, the index of the nearest indexed point and the distance to it.
@@ -22,14 +46,7 @@ impl NearestNeighbors {
         queries
             .par_iter()
             .with_min_len(1024)
-            .map(|q| {
-                let r = self
-                    .tree
-                    .query(&[q.x, q.y, q.z])
-                    .nearest_one::<SquaredEuclidean<Real>>()
-                    .execute();
-                (r.item as usize, r.distance.sqrt())
-            })
+            .map(|q| self.nearest_one(q))
             .collect()
     }
 }

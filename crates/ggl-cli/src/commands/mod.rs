@@ -1,0 +1,16 @@
+//! One module per subcommand.
+
+mod data_prepare;
+mod eval;
+
+use std::process::ExitCode;
+
+use crate::cli::{Cli, Command, DataCommand};
+
+/// Run the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Eval(args) => eval::run(&args),
+        Command::Data(DataCommand::Prepare(args)) => data_prepare::run(&args),
+    }
+}
