@@ -147,3 +147,28 @@ fn bad_oracle_values_are_errors() {
     assert!(extract_dense(&GridSpec::cube(8), &short).is_err());
     assert!(extract_dense(&GridSpec::cube(1), &sphere_sdf(0.5)).is_err());
 }
+
+#[test]
+fn one_vertex_per_crossed_edge_on_smooth_fields() {
+    // Count crossed grid edges by brute force; smooth fields need no cell-centre vertices.
+    let torus = torus_sdf(0.5, 0.2);
+    let oracle = move |p: &[Point3]| -> Vec<Real> { p.iter().map(&torus).collect() };
+    for res in [16, 33, 64] {
+        let grid = GridSpec::cube(res);
+        let n = grid.points_per_axis();
+        let v = |i, j, k| oracle(&[grid.point(i, j, k)])[0];
+        let mut crossed = 0;
+        for k in 0..n {
+            for j in 0..n {
+                for i in 0..n {
+                    let a = v(i, j, k) < 0.0;
+                    crossed += (i + 1 < n && a != (v(i + 1, j, k) < 0.0)) as usize;
+                    crossed += (j + 1 < n && a != (v(i, j + 1, k) < 0.0)) as usize;
+                    crossed += (k + 1 < n && a != (v(i, j, k + 1) < 0.0)) as usize;
+                }
+            }
+        }
+        let (mesh, _) = extract_dense(&grid, &oracle).unwrap();
+        assert_eq!(mesh.vertices.len(), crossed, "res {res}");
+    }
+}

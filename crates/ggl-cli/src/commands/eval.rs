@@ -1,9 +1,9 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use ggl_core::io::{read_shape, write_bytes_atomically};
-use ggl_core::metrics::{MetricsConfig, evaluate_shapes};
+use ggl_core::metrics::{MetricsConfig, chamfer, sample_for_metrics};
+use ggl_core::rng::derive_seed;
 use serde_json::json;
 
 use crate::cli::EvalArgs;
@@ -22,13 +22,12 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         seed: args.seed,
         fscore_threshold: args.fscore_threshold,
     };
-    let m = evaluate_shapes(&pred, &gt, &config).with_context(|| {
-        format!(
-            "comparing {} with {}",
-            args.pred.display(),
-            args.gt.display()
-        )
-    })?;
+    // Sample each side separately so that an error names the file it comes from.
+    let p = sample_for_metrics(&pred, config.samples, derive_seed(config.seed, "pred"))
+        .map_err(|e| e.in_file(&args.pred))?;
+    let g = sample_for_metrics(&gt, config.samples, derive_seed(config.seed, "gt"))
+        .map_err(|e| e.in_file(&args.gt))?;
+    let m = chamfer(&p, &g, config.fscore_threshold)?;
     let ca = m
         .ca_deg
         .map_or("n/a (no normals)".to_string(), |a| format!("{a:.3}"));

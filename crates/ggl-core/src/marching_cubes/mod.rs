@@ -6,7 +6,9 @@
 //! point towards positive values (outside), and is watertight wherever the surface stays
 //! inside the grid. Each cell is polygonised by tracing the iso-contour around its six faces,
 //! with face ambiguities resolved by the asymptotic decider, so neighbouring cells always
-//! agree on their shared face.
+//! agree on their shared face. A contour loop that no fan can triangulate without a chord
+//! across an ambiguous face (possible only in cells with such a face, and never met on the
+//! smooth fields of the tests) gets one extra vertex at its centre.
 
 mod dense;
 mod grid;

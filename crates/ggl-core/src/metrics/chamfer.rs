@@ -148,7 +148,8 @@ pub fn sample_for_metrics(shape: &Shape, n: usize, seed: u64) -> Result<PointClo
     }
 }
 
-/// Sample both shapes as [`MetricsConfig`] says and compare them.
+/// Sample both shapes as [`MetricsConfig`] says and compare them (the prediction with the
+/// seed `derive_seed(seed, "pred")`, the ground truth with `derive_seed(seed, "gt")`).
 pub fn evaluate_shapes(pred: &Shape, gt: &Shape, config: &MetricsConfig) -> Result<ShapeMetrics> {
     let p = sample_for_metrics(pred, config.samples, derive_seed(config.seed, "pred"))?;
     let g = sample_for_metrics(gt, config.samples, derive_seed(config.seed, "gt"))?;
