@@ -1,7 +1,9 @@
 //! The real `ggl` binary, run in temporary folders.
 
 mod data_prepare;
+mod data_synth;
 mod eval;
+mod scan_render;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

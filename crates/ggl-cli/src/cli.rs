@@ -20,12 +20,71 @@ pub enum Command {
     /// Make and prepare training data.
     #[command(subcommand)]
     Data(DataCommand),
+    /// Draw meshes and point clouds into a PNG.
+    Render(RenderArgs),
+    /// Simulate a sparse or incomplete range scan of a mesh.
+    Scan(ScanArgs),
 }
 
 #[derive(Debug, Subcommand)]
 pub enum DataCommand {
     /// Turn every mesh of a folder into VAE training samples (.npz).
     Prepare(PrepareArgs),
+    /// Generate procedural shapes: chairs, tables, airplanes and cars.
+    Synth(SynthArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    /// chair, table, airplane, car, or all.
+    #[arg(long, default_value = "all")]
+    pub category: String,
+    /// Shapes per category.
+    #[arg(long)]
+    pub count: usize,
+    /// Base seed; with the category, split and index it names each shape.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder: one PLY per shape under OUT/<category>/, and OUT/index.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// train, val or test (the splits never share a shape).
+    #[arg(long, default_value = "train")]
+    pub split: String,
+    /// Marching-cubes resolution (cells per axis over the unit box).
+    #[arg(long, default_value_t = 256)]
+    pub resolution: usize,
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// A mesh to draw (PLY, OBJ).
+    #[arg(long)]
+    pub mesh: Option<PathBuf>,
+    /// A point cloud to draw next to the mesh (PLY, XYZ, NPY, NPZ, OBJ).
+    #[arg(long)]
+    pub points: Option<PathBuf>,
+    /// Lay these shapes (meshes or clouds) out side by side, one column each.
+    #[arg(long, num_args = 1.., value_name = "FILE")]
+    pub grid: Vec<PathBuf>,
+    /// Labels of the grid's columns, comma-separated (default: the file names).
+    #[arg(long)]
+    pub labels: Option<String>,
+    /// The PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Side of each view in pixels.
+    #[arg(long, default_value_t = 320)]
+    pub size: usize,
+    /// Views per shape, at evenly spread azimuths.
+    #[arg(long, default_value_t = 1)]
+    pub views: usize,
+    /// Frame each shape on its own instead of one frame for all.
+    #[arg(long)]
+    pub own_frame: bool,
+    /// Shapes per row of a grid (default: all in one row).
+    #[arg(long, default_value_t = 0)]
+    pub columns: usize,
 }
 
 #[derive(Debug, Args)]
@@ -73,4 +132,29 @@ pub struct PrepareArgs {
     /// Base seed (each mesh's stream is derived from it and the file name).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+}
+
+#[derive(Debug, Args)]
+pub struct ScanArgs {
+    /// The mesh to scan (PLY, OBJ), in any frame and scale.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// sparse: merged scans from a few viewpoints; incomplete: the same, cut by a plane.
+    #[arg(long, value_parser = ["sparse", "incomplete"])]
+    pub mode: String,
+    /// The point cloud to write (PLY, XYZ or NPY), in the mesh's frame.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of the viewpoints, the noise and the cut.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Number of scans merged.
+    #[arg(long, default_value_t = 5)]
+    pub scans: usize,
+    /// Noise std along each ray, as a fraction of the object's size.
+    #[arg(long, default_value_t = 0.01)]
+    pub noise: f32,
+    /// Also write every parameter drawn (viewpoints, plane) and the point count as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }

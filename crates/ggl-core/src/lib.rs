@@ -31,9 +31,12 @@ pub mod math;
 pub mod metrics;
 pub mod partitioning;
 pub mod query;
+pub mod render;
 pub mod rng;
 pub mod sampling;
+pub mod scan;
 pub mod shape;
+pub mod synth;
 
 pub use error::{Error, Result};
 pub use shape::{Normalization, PointCloud, TriMesh};

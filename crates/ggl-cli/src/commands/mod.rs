@@ -1,7 +1,10 @@
 //! One module per subcommand.
 
 mod data_prepare;
+mod data_synth;
 mod eval;
+mod render;
+mod scan;
 
 use std::process::ExitCode;
 
@@ -12,5 +15,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Eval(args) => eval::run(&args),
         Command::Data(DataCommand::Prepare(args)) => data_prepare::run(&args),
+        Command::Data(DataCommand::Synth(args)) => data_synth::run(&args),
+        Command::Render(args) => render::run(&args),
+        Command::Scan(args) => scan::run(&args),
     }
 }

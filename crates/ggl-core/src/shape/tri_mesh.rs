@@ -126,6 +126,35 @@ impl TriMesh {
         }
     }
 
+    /// Number of connected pieces (triangles joined through shared vertices).
+    pub fn connected_components(&self) -> usize {
+        let mut parent: Vec<u32> = (0..self.vertices.len() as u32).collect();
+        fn find(parent: &mut [u32], mut v: u32) -> u32 {
+            while parent[v as usize] != v {
+                parent[v as usize] = parent[parent[v as usize] as usize];
+                v = parent[v as usize];
+            }
+            v
+        }
+        for t in &self.triangles {
+            for k in 1..3 {
+                let (a, b) = (find(&mut parent, t[0]), find(&mut parent, t[k]));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+        let mut used = vec![false; self.vertices.len()];
+        for t in &self.triangles {
+            for &v in t {
+                used[v as usize] = true;
+            }
+        }
+        (0..self.vertices.len() as u32)
+            .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
+            .count()
+    }
+
     /// Fail unless the mesh has triangles with positive total area.
     pub fn require_area(&self) -> Result<()> {
         if self.triangles.is_empty() {

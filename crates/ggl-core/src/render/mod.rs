@@ -1,0 +1,11 @@
+//! A small software renderer for looking at shapes: z-buffered, shaded triangles and point
+//! splats, several fixed views, and labelled grids for comparisons.
+
+mod image;
+mod label;
+mod layout;
+mod raster;
+
+pub use image::Image;
+pub use layout::{Panel, RenderConfig, render_panels};
+pub use raster::{Drawable, View, render_view};
