@@ -1,5 +1,18 @@
 //! # ggl-model
 //!
-//! The Burn half of ggl: the rebalanced VecSet VAE and the latent denoiser (coming with the
-//! model issue). It depends on `ggl-core` for geometry and sampling.
+//! The Burn half of ggl: the rebalanced VecSet VAE whose decoder GG-Langevin differentiates,
+//! and the latent denoiser that supplies the prior's score. Every size is a config field; the
+//! defaults are small models that train on a 2-core CPU.
 #![deny(missing_docs)]
+
+mod attention;
+mod block;
+pub mod device;
+mod embed;
+mod error;
+mod feed_forward;
+pub mod denoiser;
+pub mod run;
+pub mod vae;
+
+pub use error::{ModelError, Result};

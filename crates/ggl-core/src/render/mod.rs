@@ -4,8 +4,10 @@
 mod image;
 mod label;
 mod layout;
+mod plot;
 mod raster;
 
 pub use image::Image;
+pub use plot::{Series, plot_log_curves};
 pub use layout::{Panel, RenderConfig, render_panels};
 pub use raster::{Drawable, View, render_view};

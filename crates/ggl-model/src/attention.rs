@@ -1,0 +1,100 @@
+//! Multi-head attention, written out so that tangents can be carried through the query side.
+
+use burn::module::Module;
+use burn::nn::{Linear, LinearConfig};
+use burn::tensor::activation::softmax;
+use burn::tensor::{Device, Tensor};
+
+/// Multi-head (cross- or self-) attention with separate query, key, value and output maps.
+#[derive(Module, Debug)]
+pub struct Attention {
+    query: Linear,
+    key: Linear,
+    value: Linear,
+    output: Linear,
+    heads: usize,
+}
+
+/// Keys and values of a context, split into heads: computed once, attended to many times.
+#[derive(Clone, Debug)]
+pub struct KeysValues {
+    /// `[B, H, M, d]`
+    pub keys: Tensor<4>,
+    /// `[B, H, M, d]`
+    pub values: Tensor<4>,
+}
+
+fn split_heads(x: Tensor<3>, heads: usize) -> Tensor<4> {
+    let [b, n, w] = x.dims();
+    x.reshape([b, n, heads, w / heads]).swap_dims(1, 2)
+}
+
+fn merge_heads(x: Tensor<4>) -> Tensor<3> {
+    let [b, h, n, d] = x.dims();
+    x.swap_dims(1, 2).reshape([b, n, h * d])
+}
+
+fn weight3(l: &Linear, b: usize) -> Tensor<3> {
+    l.weight.val().unsqueeze_dim::<3>(0).repeat_dim(0, b)
+}
+
+impl Attention {
+    /// `width` channels in `heads` heads (width must be a multiple of heads).
+    pub fn new(width: usize, heads: usize, device: &Device) -> Self {
+        assert!(heads > 0 && width % heads == 0, "width {width} is not a multiple of {heads} heads");
+        let lin = || LinearConfig::new(width, width).init(device);
+        Attention {
+            query: lin(),
+            key: lin(),
+            value: lin(),
+            output: lin(),
+            heads,
+        }
+    }
+
+    /// # Shapes
+    /// - `context`: `[B, M, W]`
+    pub fn keys_values(&self, context: Tensor<3>) -> KeysValues {
+        KeysValues {
+            keys: split_heads(self.key.forward(context.clone()), self.heads),
+            values: split_heads(self.value.forward(context), self.heads),
+        }
+    }
+
+    /// # Shapes
+    /// - `x`: `[B, N, W]`, `context`: `[B, M, W]`, output: `[B, N, W]`
+    pub fn forward(&self, x: Tensor<3>, context: Tensor<3>) -> Tensor<3> {
+        let kv = self.keys_values(context);
+        self.attend(x, &kv)
+    }
+
+    /// Attend from `x` to precomputed keys and values.
+    pub fn attend(&self, x: Tensor<3>, kv: &KeysValues) -> Tensor<3> {
+        let q = split_heads(self.query.forward(x), self.heads);
+        let [_, _, _, d] = q.dims();
+        let scores = q.matmul(kv.keys.clone().swap_dims(2, 3)).div_scalar((d as f32).sqrt());
+        let weights = softmax(scores, 3);
+        self.output.forward(merge_heads(weights.matmul(kv.values.clone())))
+    }
+
+    /// Attend from `x` and carry the tangents `dx` (3 per query, axis-major) through.
+    ///
+    /// # Shapes
+    /// - `x`: `[B, N, W]`, `dx`: `[B, 3N, W]`; outputs likewise.
+    pub fn attend_with_tangents(&self, x: Tensor<3>, dx: Tensor<3>, kv: &KeysValues) -> (Tensor<3>, Tensor<3>) {
+        let [b, _, _] = x.dims();
+        let q = split_heads(self.query.forward(x), self.heads);
+        let dq = split_heads(dx.matmul(weight3(&self.query, b)), self.heads);
+        let [_, _, _, d] = q.dims();
+        let scale = 1.0 / (d as f32).sqrt();
+        let kt = kv.keys.clone().swap_dims(2, 3);
+        let a = softmax(q.matmul(kt.clone()).mul_scalar(scale), 3); // [B, H, N, M]
+        let ds = dq.matmul(kt).mul_scalar(scale); // [B, H, 3N, M]
+        // d softmax = a * (ds - sum(a * ds)).
+        let a3 = Tensor::cat(vec![a.clone(), a.clone(), a.clone()], 2);
+        let da = a3.clone() * (ds.clone() - (a3 * ds).sum_dim(3));
+        let out = self.output.forward(merge_heads(a.matmul(kv.values.clone())));
+        let dout = merge_heads(da.matmul(kv.values.clone())).matmul(weight3(&self.output, b));
+        (out, dout)
+    }
+}

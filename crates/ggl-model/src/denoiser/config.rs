@@ -1,0 +1,62 @@
+use serde::{Deserialize, Serialize};
+
+/// The architecture of the latent denoiser (an adaLN transformer over the latent tokens).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DenoiserConfig {
+    /// Latent tokens M; must match the VAE. Default 128.
+    pub tokens: usize,
+    /// Channels per token C; must match the VAE. Default 16.
+    pub channels: usize,
+    /// Transformer width (reference 512). Default 128.
+    pub width: usize,
+    /// Attention heads (reference 8). Default 4.
+    pub heads: usize,
+    /// Transformer blocks D (reference 12). Default 4.
+    pub blocks: usize,
+    /// Hidden width of the GEGLU feed-forward layers, in multiples of the width. Default 4.
+    pub ff_mult: usize,
+    /// Dropout in the feed-forward layers while training (reference 0.1). Default 0.1.
+    pub dropout: f64,
+    /// Channels of the sinusoidal noise embedding (reference 256). Default 256.
+    pub noise_embedding: usize,
+    /// Number of shape classes for class conditioning; 0 turns it off. Default 0.
+    pub classes: usize,
+    /// Latents are divided by this before the prior sees them, so that they have about unit
+    /// variance (sigma_data = 1); measured on the training latents. Default 1.
+    pub latent_scale: f32,
+}
+
+impl Default for DenoiserConfig {
+    fn default() -> Self {
+        DenoiserConfig {
+            tokens: 128,
+            channels: 16,
+            width: 128,
+            heads: 4,
+            blocks: 4,
+            ff_mult: 4,
+            dropout: 0.1,
+            noise_embedding: 256,
+            classes: 0,
+            latent_scale: 1.0,
+        }
+    }
+}
+
+impl DenoiserConfig {
+    /// Check the sizes fit together.
+    pub fn validate(&self) -> crate::Result<()> {
+        let bad = |m: String| Err(crate::ModelError::Invalid(m));
+        if self.tokens == 0 || self.channels == 0 || self.width == 0 || self.heads == 0 || self.blocks == 0 {
+            return bad("denoiser sizes must all be positive".into());
+        }
+        if self.width % self.heads != 0 || self.noise_embedding % 2 != 0 {
+            return bad("width must be a multiple of heads and the noise embedding even".into());
+        }
+        if !(self.latent_scale > 0.0 && self.latent_scale.is_finite()) {
+            return bad(format!("latent_scale must be positive, got {}", self.latent_scale));
+        }
+        Ok(())
+    }
+}

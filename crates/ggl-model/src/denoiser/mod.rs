@@ -1,0 +1,7 @@
+//! The latent diffusion prior.
+
+mod config;
+mod model;
+
+pub use config::DenoiserConfig;
+pub use model::Denoiser;

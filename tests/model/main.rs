@@ -1,0 +1,3 @@
+//! ggl-model: gradients against finite differences, initial losses, persistence, training.
+
+mod gradients;
