@@ -4,6 +4,7 @@ mod data_prepare;
 mod data_synth;
 mod eval;
 mod scan_render;
+mod train;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -35,7 +35,9 @@ fn latent(device: &Device) -> Tensor<3> {
 }
 
 fn points() -> Vec<f32> {
-    (0..20 * 3).map(|i| ((i as f32) * 0.71).cos() * 0.8).collect()
+    (0..20 * 3)
+        .map(|i| ((i as f32) * 0.71).cos() * 0.8)
+        .collect()
 }
 
 #[test]
@@ -66,7 +68,10 @@ fn spatial_gradient_matches_central_differences() {
     }
     eprintln!("df/dx: largest difference {worst:.2e}, gradient scale {scale:.3}");
     assert!(scale > 1e-3, "gradient is trivially small ({scale})");
-    assert!(worst < 2e-2 * scale, "largest difference {worst} against a gradient scale {scale}");
+    assert!(
+        worst < 2e-2 * scale,
+        "largest difference {worst} against a gradient scale {scale}"
+    );
 }
 
 #[test]
@@ -78,12 +83,19 @@ fn eikonal_gradient_in_the_latent_matches_central_differences() {
     let eikonal = |vae: &Vae, z: Tensor<3>, x: Tensor<3>| -> Tensor<1> {
         let tokens = vae.decode_tokens(z);
         let (_, g) = vae.sdf_with_gradient(&tokens, x);
-        (g.powi_scalar(2).sum_dim(2).sqrt().sub_scalar(1.0)).powi_scalar(2).mean()
+        (g.powi_scalar(2).sum_dim(2).sqrt().sub_scalar(1.0))
+            .powi_scalar(2)
+            .mean()
     };
     let z = latent(&ad).require_grad();
     let e = eikonal(&vae_ad, z.clone(), x.clone());
     let grads = e.backward();
-    let gz = z.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
+    let gz = z
+        .grad(&grads)
+        .unwrap()
+        .into_data()
+        .try_to_vec::<f32>()
+        .unwrap();
     // Central differences with the same model (no gradient asked for).
     let z0 = latent(&device).into_data().try_to_vec::<f32>().unwrap();
     let h = 1e-2;
@@ -93,13 +105,22 @@ fn eikonal_gradient_in_the_latent_matches_central_differences() {
         let at = |s: f32| {
             let mut z = z0.clone();
             z[i] += s;
-            eikonal(&vae_ad, tensor3(z, [1, 8, 4], &ad), x.clone()).into_data().try_to_vec::<f32>().unwrap()[0]
+            eikonal(&vae_ad, tensor3(z, [1, 8, 4], &ad), x.clone())
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap()[0]
         };
         let fd = (at(h) - at(-h)) / (2.0 * h);
         worst = worst.max((fd - gz[i]).abs());
         scale = scale.max(fd.abs());
     }
     eprintln!("d eikonal/dz: largest difference {worst:.2e}, gradient scale {scale:.3}");
-    assert!(scale > 1e-4, "eikonal gradient is trivially small ({scale})");
-    assert!(worst < 3e-2 * scale, "largest difference {worst} against a gradient scale {scale}");
+    assert!(
+        scale > 1e-4,
+        "eikonal gradient is trivially small ({scale})"
+    );
+    assert!(
+        worst < 3e-2 * scale,
+        "largest difference {worst} against a gradient scale {scale}"
+    );
 }

@@ -1,3 +1,7 @@
 //! ggl-model: gradients against finite differences, initial losses, persistence, training.
 
+mod common;
 mod gradients;
+mod init_and_persistence;
+mod overfit;
+mod training;

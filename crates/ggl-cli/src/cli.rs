@@ -24,6 +24,9 @@ pub enum Command {
     Render(RenderArgs),
     /// Simulate a sparse or incomplete range scan of a mesh.
     Scan(ScanArgs),
+    /// Train the VAE or the latent prior.
+    #[command(subcommand)]
+    Train(TrainCommand),
 }
 
 #[derive(Debug, Subcommand)]
@@ -157,4 +160,59 @@ pub struct ScanArgs {
     /// Also write every parameter drawn (viewpoints, plane) and the point count as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum TrainCommand {
+    /// Train the shape VAE on `ggl data prepare` output.
+    Vae(TrainVaeArgs),
+    /// Train the latent denoiser on encodings of a trained VAE.
+    Prior(TrainPriorArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct TrainVaeArgs {
+    /// Folder of prepared training samples (.npz, searched recursively).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Run folder to write: config.json, model.bpk, checkpoints, loss.csv, loss.png.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// JSON with optional "model" (architecture) and "train" (optimisation) sections.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Optimiser steps (overrides the config; with --resume, the new total).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Shapes per step (overrides the config).
+    #[arg(long)]
+    pub batch: Option<usize>,
+    /// Continue the run in --out from its last checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct TrainPriorArgs {
+    /// The trained VAE's run folder.
+    #[arg(long)]
+    pub vae: PathBuf,
+    /// Folder of prepared training samples (.npz, searched recursively).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Run folder to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// JSON with optional "model" (architecture) and "train" (optimisation) sections.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Optimiser steps (overrides the config; with --resume, the new total).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Latents per step (overrides the config).
+    #[arg(long)]
+    pub batch: Option<usize>,
+    /// Continue the run in --out from its last checkpoint.
+    #[arg(long)]
+    pub resume: bool,
 }

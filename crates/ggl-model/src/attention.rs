@@ -41,7 +41,10 @@ fn weight3(l: &Linear, b: usize) -> Tensor<3> {
 impl Attention {
     /// `width` channels in `heads` heads (width must be a multiple of heads).
     pub fn new(width: usize, heads: usize, device: &Device) -> Self {
-        assert!(heads > 0 && width % heads == 0, "width {width} is not a multiple of {heads} heads");
+        assert!(
+            heads > 0 && width.is_multiple_of(heads),
+            "width {width} is not a multiple of {heads} heads"
+        );
         let lin = || LinearConfig::new(width, width).init(device);
         Attention {
             query: lin(),
@@ -72,16 +75,24 @@ impl Attention {
     pub fn attend(&self, x: Tensor<3>, kv: &KeysValues) -> Tensor<3> {
         let q = split_heads(self.query.forward(x), self.heads);
         let [_, _, _, d] = q.dims();
-        let scores = q.matmul(kv.keys.clone().swap_dims(2, 3)).div_scalar((d as f32).sqrt());
+        let scores = q
+            .matmul(kv.keys.clone().swap_dims(2, 3))
+            .div_scalar((d as f32).sqrt());
         let weights = softmax(scores, 3);
-        self.output.forward(merge_heads(weights.matmul(kv.values.clone())))
+        self.output
+            .forward(merge_heads(weights.matmul(kv.values.clone())))
     }
 
     /// Attend from `x` and carry the tangents `dx` (3 per query, axis-major) through.
     ///
     /// # Shapes
     /// - `x`: `[B, N, W]`, `dx`: `[B, 3N, W]`; outputs likewise.
-    pub fn attend_with_tangents(&self, x: Tensor<3>, dx: Tensor<3>, kv: &KeysValues) -> (Tensor<3>, Tensor<3>) {
+    pub fn attend_with_tangents(
+        &self,
+        x: Tensor<3>,
+        dx: Tensor<3>,
+        kv: &KeysValues,
+    ) -> (Tensor<3>, Tensor<3>) {
         let [b, _, _] = x.dims();
         let q = split_heads(self.query.forward(x), self.heads);
         let dq = split_heads(dx.matmul(weight3(&self.query, b)), self.heads);
@@ -90,11 +101,16 @@ impl Attention {
         let kt = kv.keys.clone().swap_dims(2, 3);
         let a = softmax(q.matmul(kt.clone()).mul_scalar(scale), 3); // [B, H, N, M]
         let ds = dq.matmul(kt).mul_scalar(scale); // [B, H, 3N, M]
-        // d softmax = a * (ds - sum(a * ds)).
+        // d softmax = a * (ds - sum(a * ds)), so d(a v) = (a * ds) v - sum(a * ds) (a v):
+        // no tensor of the full tangent weights is formed.
         let a3 = Tensor::cat(vec![a.clone(), a.clone(), a.clone()], 2);
-        let da = a3.clone() * (ds.clone() - (a3 * ds).sum_dim(3));
-        let out = self.output.forward(merge_heads(a.matmul(kv.values.clone())));
-        let dout = merge_heads(da.matmul(kv.values.clone())).matmul(weight3(&self.output, b));
+        let ads = a3 * ds; // [B, H, 3N, M]
+        let row = ads.clone().sum_dim(3); // [B, H, 3N, 1]
+        let av = a.matmul(kv.values.clone()); // [B, H, N, d]
+        let av3 = Tensor::cat(vec![av.clone(), av.clone(), av.clone()], 2);
+        let dav = ads.matmul(kv.values.clone()) - row * av3;
+        let out = self.output.forward(merge_heads(av));
+        let dout = merge_heads(dav).matmul(weight3(&self.output, b));
         (out, dout)
     }
 }

@@ -52,7 +52,11 @@ impl PointEmbed {
         let sin = arg.clone().sin();
         let cos = arg.cos();
         let primal = self.linear.forward(Tensor::cat(
-            vec![sin.clone().reshape([b, n, 3 * f]), cos.clone().reshape([b, n, 3 * f]), x],
+            vec![
+                sin.clone().reshape([b, n, 3 * f]),
+                cos.clone().reshape([b, n, 3 * f]),
+                x,
+            ],
             2,
         ));
         // d sin(w x_a)/dx_a = w cos(w x_a), d cos(w x_a)/dx_a = -w sin(w x_a), d x_a/dx_a = 1:
@@ -64,14 +68,22 @@ impl PointEmbed {
             let mut m = vec![0.0f32; 3];
             m[a] = 1.0;
             let mask4 = Tensor::<4>::from_data(TensorData::new(m.clone(), [1, 1, 3, 1]), &device);
-            let mask3 = Tensor::<3>::from_data(TensorData::new(m, [1, 1, 3]), &device).repeat_dim(1, n).repeat_dim(0, b);
+            let mask3 = Tensor::<3>::from_data(TensorData::new(m, [1, 1, 3]), &device)
+                .repeat_dim(1, n)
+                .repeat_dim(0, b);
             let ts = (dsin.clone() * mask4.clone()).reshape([b, n, 3 * f]);
             let tc = (dcos.clone() * mask4).reshape([b, n, 3 * f]);
             tangents.push(Tensor::cat(vec![ts, tc, mask3], 2));
         }
         let t = Tensor::cat(tangents, 1); // [B, 3N, 6F + 3]
         // The bias does not depend on x: only the weight acts on tangents.
-        let dt = t.matmul(self.linear.weight.val().unsqueeze_dim::<3>(0).repeat_dim(0, b));
+        let dt = t.matmul(
+            self.linear
+                .weight
+                .val()
+                .unsqueeze_dim::<3>(0)
+                .repeat_dim(0, b),
+        );
         (primal, dt)
     }
 }

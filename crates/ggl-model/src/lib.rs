@@ -7,12 +7,13 @@
 
 mod attention;
 mod block;
+pub mod denoiser;
 pub mod device;
 mod embed;
 mod error;
 mod feed_forward;
-pub mod denoiser;
 pub mod run;
+pub mod train;
 pub mod vae;
 
 pub use error::{ModelError, Result};

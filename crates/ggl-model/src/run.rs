@@ -30,19 +30,26 @@ pub fn module_to_bytes<M: Module>(module: &M) -> Result<Vec<u8>> {
 /// Load burnpack `bytes` into `module` (freshly built from its config); `what` names the source
 /// in errors.
 pub fn module_from_bytes<M: Module>(module: M, bytes: &[u8], what: &str) -> Result<M> {
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec())).map_err(|e| ModelError::Weights {
-        what: what.to_string(),
-        message: e.to_string(),
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec())).map_err(|e| {
+        ModelError::Weights {
+            what: what.to_string(),
+            message: e.to_string(),
+        }
     })?;
-    module.try_load_record(record).map_err(|e| ModelError::Weights {
-        what: what.to_string(),
-        message: e.to_string(),
-    })
+    module
+        .try_load_record(record)
+        .map_err(|e| ModelError::Weights {
+            what: what.to_string(),
+            message: e.to_string(),
+        })
 }
 
 /// Read a JSON config.
 pub fn read_config<C: DeserializeOwned>(path: &Path) -> Result<C> {
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io { path: path.into(), source: e })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+        path: path.into(),
+        source: e,
+    })?;
     serde_json::from_str(&text).map_err(|e| ModelError::Config {
         path: path.into(),
         message: e.to_string(),
@@ -51,25 +58,44 @@ pub fn read_config<C: DeserializeOwned>(path: &Path) -> Result<C> {
 
 /// Write a JSON config atomically.
 pub fn write_config<C: Serialize>(path: &Path, config: &C) -> Result<()> {
-    let text = serde_json::to_string_pretty(config).map_err(|e| ModelError::Invalid(e.to_string()))? + "\n";
+    let text = serde_json::to_string_pretty(config)
+        .map_err(|e| ModelError::Invalid(e.to_string()))?
+        + "\n";
     Ok(write_bytes_atomically(path, text.as_bytes())?)
 }
 
 /// Save `module` with its config into `dir` (created if missing), atomically file by file.
 pub fn save_run<C: Serialize, M: Module>(dir: &Path, config: &C, module: &M) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| ModelError::Io { path: dir.into(), source: e })?;
+    std::fs::create_dir_all(dir).map_err(|e| ModelError::Io {
+        path: dir.into(),
+        source: e,
+    })?;
     write_bytes_atomically(&dir.join(WEIGHTS_FILE), &module_to_bytes(module)?)?;
     write_config(&dir.join(CONFIG_FILE), config)
 }
 
 /// Load the config and weights of a run folder; `build` makes the module from the config.
-pub fn load_run<C: DeserializeOwned, M: Module>(dir: &Path, device: &Device, build: impl Fn(&C, &Device) -> Result<M>) -> Result<(C, M)> {
+pub fn load_run<C: DeserializeOwned, M: Module>(
+    dir: &Path,
+    device: &Device,
+    build: impl Fn(&C, &Device) -> Result<M>,
+) -> Result<(C, M)> {
     if !dir.is_dir() {
-        return Err(ModelError::Invalid(format!("{}: not a model folder", dir.display())));
+        return Err(ModelError::Invalid(format!(
+            "{}: not a model folder",
+            dir.display()
+        )));
     }
     let config: C = read_config(&dir.join(CONFIG_FILE))?;
     let weights_path = dir.join(WEIGHTS_FILE);
-    let bytes = std::fs::read(&weights_path).map_err(|e| ModelError::Io { path: weights_path.clone(), source: e })?;
-    let module = module_from_bytes(build(&config, device)?, &bytes, &weights_path.display().to_string())?;
+    let bytes = std::fs::read(&weights_path).map_err(|e| ModelError::Io {
+        path: weights_path.clone(),
+        source: e,
+    })?;
+    let module = module_from_bytes(
+        build(&config, device)?,
+        &bytes,
+        &weights_path.display().to_string(),
+    )?;
     Ok((config, module))
 }

@@ -5,10 +5,11 @@ mod data_synth;
 mod eval;
 mod render;
 mod scan;
+mod train;
 
 use std::process::ExitCode;
 
-use crate::cli::{Cli, Command, DataCommand};
+use crate::cli::{Cli, Command, DataCommand, TrainCommand};
 
 /// Run the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -18,5 +19,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Data(DataCommand::Synth(args)) => data_synth::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Scan(args) => scan::run(&args),
+        Command::Train(TrainCommand::Vae(args)) => train::vae(&args),
+        Command::Train(TrainCommand::Prior(args)) => train::prior(&args),
     }
 }

@@ -8,6 +8,6 @@ mod plot;
 mod raster;
 
 pub use image::Image;
-pub use plot::{Series, plot_log_curves};
 pub use layout::{Panel, RenderConfig, render_panels};
+pub use plot::{Series, plot_log_curves};
 pub use raster::{Drawable, View, render_view};

@@ -48,14 +48,22 @@ impl DenoiserConfig {
     /// Check the sizes fit together.
     pub fn validate(&self) -> crate::Result<()> {
         let bad = |m: String| Err(crate::ModelError::Invalid(m));
-        if self.tokens == 0 || self.channels == 0 || self.width == 0 || self.heads == 0 || self.blocks == 0 {
+        if self.tokens == 0
+            || self.channels == 0
+            || self.width == 0
+            || self.heads == 0
+            || self.blocks == 0
+        {
             return bad("denoiser sizes must all be positive".into());
         }
-        if self.width % self.heads != 0 || self.noise_embedding % 2 != 0 {
+        if !self.width.is_multiple_of(self.heads) || !self.noise_embedding.is_multiple_of(2) {
             return bad("width must be a multiple of heads and the noise embedding even".into());
         }
         if !(self.latent_scale > 0.0 && self.latent_scale.is_finite()) {
-            return bad(format!("latent_scale must be positive, got {}", self.latent_scale));
+            return bad(format!(
+                "latent_scale must be positive, got {}",
+                self.latent_scale
+            ));
         }
         Ok(())
     }

@@ -1,5 +1,7 @@
 use burn::module::Module;
-use burn::nn::{Embedding, EmbeddingConfig, Initializer, LayerNorm, LayerNormConfig, Linear, LinearConfig};
+use burn::nn::{
+    Embedding, EmbeddingConfig, Initializer, LayerNorm, LayerNormConfig, Linear, LinearConfig,
+};
 use burn::tensor::activation::silu;
 use burn::tensor::{Device, Int, Tensor, TensorData};
 
@@ -21,7 +23,9 @@ impl AdaLayerNorm {
         norm.gamma = norm.gamma.set_require_grad(false);
         AdaLayerNorm {
             norm,
-            modulation: LinearConfig::new(width, 2 * width).with_initializer(Initializer::Zeros).init(device),
+            modulation: LinearConfig::new(width, 2 * width)
+                .with_initializer(Initializer::Zeros)
+                .init(device),
         }
     }
 
@@ -71,7 +75,8 @@ impl Denoiser {
             input: LinearConfig::new(config.channels, w).init(device),
             noise_mlp1: LinearConfig::new(config.noise_embedding, w).init(device),
             noise_mlp2: LinearConfig::new(w, w).init(device),
-            class_embedding: (config.classes > 0).then(|| EmbeddingConfig::new(config.classes, w).init(device)),
+            class_embedding: (config.classes > 0)
+                .then(|| EmbeddingConfig::new(config.classes, w).init(device)),
             blocks: (0..config.blocks)
                 .map(|_| DenoiserBlock {
                     norm1: AdaLayerNorm::new(w, device),
@@ -81,7 +86,9 @@ impl Denoiser {
                 })
                 .collect(),
             out_norm: LayerNormConfig::new(w).init(device),
-            output: LinearConfig::new(w, config.channels).with_initializer(Initializer::Zeros).init(device),
+            output: LinearConfig::new(w, config.channels)
+                .with_initializer(Initializer::Zeros)
+                .init(device),
             noise_channels: config.noise_embedding,
         }
     }
@@ -90,7 +97,9 @@ impl Denoiser {
     fn noise_features(&self, c_noise: Tensor<1>) -> Tensor<2> {
         let half = self.noise_channels / 2;
         let device = c_noise.device();
-        let freqs: Vec<f32> = (0..half).map(|i| (-(10_000f32).ln() * i as f32 / half as f32).exp()).collect();
+        let freqs: Vec<f32> = (0..half)
+            .map(|i| (-(10_000f32).ln() * i as f32 / half as f32).exp())
+            .collect();
         let f = Tensor::<2>::from_data(TensorData::new(freqs, [1, half]), &device);
         // c_noise = ln(sigma) / 4 is small; scale it up as positional encodings expect.
         let arg = c_noise.unsqueeze_dim::<2>(1).mul_scalar(1000.0) * f;
@@ -101,8 +110,16 @@ impl Denoiser {
     ///
     /// # Shapes
     /// - `x`: `[B, M, C]`, `c_noise`: `[B]`, `class`: `[B]`, output: `[B, M, C]`
-    pub fn network(&self, x: Tensor<3>, c_noise: Tensor<1>, class: Option<Tensor<1, Int>>) -> Tensor<3> {
-        let mut t = silu(self.noise_mlp2.forward(silu(self.noise_mlp1.forward(self.noise_features(c_noise)))));
+    pub fn network(
+        &self,
+        x: Tensor<3>,
+        c_noise: Tensor<1>,
+        class: Option<Tensor<1, Int>>,
+    ) -> Tensor<3> {
+        let mut t = silu(
+            self.noise_mlp2
+                .forward(silu(self.noise_mlp1.forward(self.noise_features(c_noise)))),
+        );
         if let (Some(emb), Some(c)) = (&self.class_embedding, class) {
             t = t + emb.forward(c.unsqueeze_dim::<2>(1)).squeeze_dim(1);
         }
@@ -117,7 +134,12 @@ impl Denoiser {
     ///
     /// # Shapes
     /// - `z`: `[B, M, C]` (in the prior's normalised latent space), output: `[B, M, C]`
-    pub fn eps_hat(&self, z: Tensor<3>, sigma: Tensor<1>, class: Option<Tensor<1, Int>>) -> Tensor<3> {
+    pub fn eps_hat(
+        &self,
+        z: Tensor<3>,
+        sigma: Tensor<1>,
+        class: Option<Tensor<1, Int>>,
+    ) -> Tensor<3> {
         let s2 = sigma.clone().powi_scalar(2).add_scalar(1.0); // 1 + s^2
         let c_in = s2.clone().sqrt().recip();
         let c_skip = sigma.clone() / s2;

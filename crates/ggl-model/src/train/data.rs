@@ -26,9 +26,17 @@ pub struct ShapeSet {
 }
 
 fn collect_npz(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
-    let entries = std::fs::read_dir(dir).map_err(|e| ModelError::Io { path: dir.into(), source: e })?;
+    let entries = std::fs::read_dir(dir).map_err(|e| ModelError::Io {
+        path: dir.into(),
+        source: e,
+    })?;
     for entry in entries {
-        let path = entry.map_err(|e| ModelError::Io { path: dir.into(), source: e })?.path();
+        let path = entry
+            .map_err(|e| ModelError::Io {
+                path: dir.into(),
+                source: e,
+            })?
+            .path();
         if path.is_dir() {
             collect_npz(&path, out)?;
         } else if path.extension().and_then(|e| e.to_str()) == Some("npz") {
@@ -90,6 +98,9 @@ pub struct BatchConfig {
     pub near_points: usize,
     /// Surface query points per shape (reference: the input points; default 1024).
     pub surface_points: usize,
+    /// Of the volume and near-surface points, how many per shape also carry the eikonal term
+    /// (its spatial gradient costs about 3 evaluations). Default 512.
+    pub eikonal_points: usize,
     /// Mean of the exponential distribution of the per-shape input noise std (unit-sphere
     /// frame). Default 0.005; 0 turns noise off.
     pub noise_std_mean: f32,
@@ -106,6 +117,7 @@ impl Default for BatchConfig {
             volume_points: 1024,
             near_points: 1024,
             surface_points: 1024,
+            eikonal_points: 512,
             noise_std_mean: 0.005,
             outlier_probability: 0.5,
             outlier_fraction_max: 0.05,
@@ -138,12 +150,19 @@ fn push(out: &mut Vec<f32>, p: &Point3) {
 }
 
 /// Draw the encoder's input for one shape: surface points with noise and outliers.
-pub fn draw_input<R: rand::Rng + ?Sized>(s: &TrainingSample, cfg: &BatchConfig, augment: bool, rng: &mut R) -> Vec<Point3> {
+pub fn draw_input<R: rand::Rng + ?Sized>(
+    s: &TrainingSample,
+    cfg: &BatchConfig,
+    augment: bool,
+    rng: &mut R,
+) -> Vec<Point3> {
     let idx = pick(rng, s.surface_points.len(), cfg.input_points);
     let mut pts: Vec<Point3> = idx.iter().map(|&i| s.surface_points[i]).collect();
     if augment {
         if cfg.noise_std_mean > 0.0 {
-            let std: f32 = Exp::new(1.0 / cfg.noise_std_mean).expect("positive rate").sample(rng);
+            let std: f32 = Exp::new(1.0 / cfg.noise_std_mean)
+                .expect("positive rate")
+                .sample(rng);
             for p in &mut pts {
                 for k in 0..3 {
                     let e: f32 = StandardNormal.sample(rng);
@@ -155,7 +174,11 @@ pub fn draw_input<R: rand::Rng + ?Sized>(s: &TrainingSample, cfg: &BatchConfig, 
             let frac: f32 = rng.random::<f32>() * cfg.outlier_fraction_max;
             let n = (frac * pts.len() as f32) as usize;
             for i in pick(rng, pts.len(), n.min(pts.len())) {
-                pts[i] = Point3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+                pts[i] = Point3::new(
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(-2.0..2.0),
+                );
             }
         }
     }
@@ -173,7 +196,12 @@ pub fn fps_queries(input: &[Point3], tokens: usize) -> Result<Vec<f32>> {
 }
 
 /// Draw one shape's VAE batch.
-pub fn draw_shape_batch<R: rand::Rng + ?Sized>(s: &TrainingSample, cfg: &BatchConfig, tokens: usize, rng: &mut R) -> Result<ShapeBatch> {
+pub fn draw_shape_batch<R: rand::Rng + ?Sized>(
+    s: &TrainingSample,
+    cfg: &BatchConfig,
+    tokens: usize,
+    rng: &mut R,
+) -> Result<ShapeBatch> {
     let input_pts = draw_input(s, cfg, true, rng);
     let queries = fps_queries(&input_pts, tokens)?;
     let mut input = Vec::with_capacity(input_pts.len() * 3);
@@ -194,5 +222,10 @@ pub fn draw_shape_batch<R: rand::Rng + ?Sized>(s: &TrainingSample, cfg: &BatchCo
         push(&mut points, &s.surface_points[i]);
         sdf.push(0.0);
     }
-    Ok(ShapeBatch { input, queries, points, sdf })
+    Ok(ShapeBatch {
+        input,
+        queries,
+        points,
+        sdf,
+    })
 }

@@ -56,11 +56,20 @@ impl VaeConfig {
     /// Check the sizes fit together.
     pub fn validate(&self) -> crate::Result<()> {
         let bad = |m: String| Err(crate::ModelError::Invalid(m));
-        if self.tokens == 0 || self.channels == 0 || self.width == 0 || self.heads == 0 || self.frequencies == 0 || self.ff_mult == 0 {
+        if self.tokens == 0
+            || self.channels == 0
+            || self.width == 0
+            || self.heads == 0
+            || self.frequencies == 0
+            || self.ff_mult == 0
+        {
             return bad("VAE sizes must all be positive".into());
         }
-        if self.width % self.heads != 0 {
-            return bad(format!("width {} is not a multiple of heads {}", self.width, self.heads));
+        if !self.width.is_multiple_of(self.heads) {
+            return bad(format!(
+                "width {} is not a multiple of heads {}",
+                self.width, self.heads
+            ));
         }
         if self.frequencies > 16 {
             return bad(format!("frequencies {} is above 16", self.frequencies));

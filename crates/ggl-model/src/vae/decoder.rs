@@ -44,27 +44,46 @@ impl Vae {
     ///
     /// # Shapes
     /// - `x`: `[B, N, 3]`, output: `([B, N], [B, N, 3])`
-    pub fn sdf_with_gradient(&self, tokens: &DecoderTokens, x: Tensor<3>) -> (Tensor<2>, Tensor<3>) {
+    pub fn sdf_with_gradient(
+        &self,
+        tokens: &DecoderTokens,
+        x: Tensor<3>,
+    ) -> (Tensor<2>, Tensor<3>) {
         let [b, n, _] = x.dims();
         let (q, dq) = self.embed.forward_with_tangents(x);
         let (h, dh) = self.query_attn.attend_with_tangents(q, dq, &tokens.kv);
         // LayerNorm and its tangent: n = (h - mean) / std; dn = (dh - mean dh - n mean(n dh)) / std.
         let mean = h.clone().mean_dim(2);
         let centred = h - mean;
-        let std = (centred.clone().powi_scalar(2).mean_dim(2).add_scalar(LN_EPS)).sqrt();
+        let std = (centred
+            .clone()
+            .powi_scalar(2)
+            .mean_dim(2)
+            .add_scalar(LN_EPS))
+        .sqrt();
         let normed = centred / std.clone();
         let std3 = Tensor::cat(vec![std.clone(), std.clone(), std], 1);
         let normed3 = Tensor::cat(vec![normed.clone(), normed.clone(), normed.clone()], 1);
         let dc = dh.clone() - dh.mean_dim(2);
         let dnormed = (dc.clone() - normed3.clone() * (normed3 * dc).mean_dim(2)) / std3;
-        let gamma = self.out_norm.gamma.val().unsqueeze_dim::<2>(0).unsqueeze_dim::<3>(0);
+        let gamma = self
+            .out_norm
+            .gamma
+            .val()
+            .unsqueeze_dim::<2>(0)
+            .unsqueeze_dim::<3>(0);
         let mut y = normed * gamma.clone();
         if let Some(beta) = &self.out_norm.beta {
             y = y + beta.val().unsqueeze_dim::<2>(0).unsqueeze_dim::<3>(0);
         }
         let dy = dnormed * gamma;
         let f = self.to_sdf.forward(y).squeeze_dim(2); // [B, N]
-        let w = self.to_sdf.weight.val().unsqueeze_dim::<3>(0).repeat_dim(0, b); // [B, W, 1]
+        let w = self
+            .to_sdf
+            .weight
+            .val()
+            .unsqueeze_dim::<3>(0)
+            .repeat_dim(0, b); // [B, W, 1]
         let df = dy.matmul(w).reshape([b, 3, n]).swap_dims(1, 2); // [B, N, 3]
         (f, df)
     }

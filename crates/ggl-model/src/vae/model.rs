@@ -1,6 +1,6 @@
 use burn::module::Module;
-use burn::nn::{LayerNorm, LayerNormConfig, Linear, LinearConfig};
 use burn::nn::Initializer;
+use burn::nn::{LayerNorm, LayerNormConfig, Linear, LinearConfig};
 use burn::tensor::{Device, Tensor};
 
 use crate::attention::Attention;
@@ -42,7 +42,10 @@ impl Posterior {
     /// `0.5 * mean(mu^2 + s^2 - 1 - log s^2)` over all elements.
     pub fn kl(&self) -> Tensor<1> {
         let v = self.log_var.clone();
-        (self.mean.clone().powi_scalar(2) + v.clone().exp() - v).sub_scalar(1.0).mean().mul_scalar(0.5)
+        (self.mean.clone().powi_scalar(2) + v.clone().exp() - v)
+            .sub_scalar(1.0)
+            .mean()
+            .mul_scalar(0.5)
     }
 }
 
@@ -53,15 +56,21 @@ impl Vae {
         Vae {
             embed: PointEmbed::new(config.frequencies, w, device),
             encoder_cross: CrossAttentionBlock::new(w, h, ff, device),
-            encoder_blocks: (0..config.encoder_blocks).map(|_| SelfAttentionBlock::new(w, h, ff, device)).collect(),
+            encoder_blocks: (0..config.encoder_blocks)
+                .map(|_| SelfAttentionBlock::new(w, h, ff, device))
+                .collect(),
             to_mean: LinearConfig::new(w, config.channels).init(device),
             to_log_var: LinearConfig::new(w, config.channels).init(device),
             from_latent: LinearConfig::new(config.channels, w).init(device),
-            decoder_blocks: (0..config.decoder_blocks).map(|_| SelfAttentionBlock::new(w, h, ff, device)).collect(),
+            decoder_blocks: (0..config.decoder_blocks)
+                .map(|_| SelfAttentionBlock::new(w, h, ff, device))
+                .collect(),
             context_norm: LayerNormConfig::new(w).init(device),
             query_attn: Attention::new(w, h, device),
             out_norm: LayerNormConfig::new(w).init(device),
-            to_sdf: LinearConfig::new(w, 1).with_initializer(Initializer::Zeros).init(device),
+            to_sdf: LinearConfig::new(w, 1)
+                .with_initializer(Initializer::Zeros)
+                .init(device),
         }
     }
 
@@ -71,7 +80,9 @@ impl Vae {
     /// - `points`: `[B, N, 3]`, `queries`: `[B, M, 3]`, output: `[B, M, C]` twice
     pub fn encode(&self, points: Tensor<3>, queries: Tensor<3>) -> Posterior {
         let context = self.embed.forward(points);
-        let mut x = self.encoder_cross.forward(self.embed.forward(queries), context);
+        let mut x = self
+            .encoder_cross
+            .forward(self.embed.forward(queries), context);
         for block in &self.encoder_blocks {
             x = block.forward(x);
         }

@@ -1,0 +1,117 @@
+//! The learned parts at the default model sizes: one VAE training step, one denoiser training
+//! step, and the decoder call at the heart of every GG-Langevin step (SDF + exact spatial
+//! gradient + backward to the latent on 2.5k query points).
+
+use burn::optim::{AdamWConfig, GradientsParams};
+use mimalloc::MiMalloc;
+
+// As in the ggl binary: an allocator that keeps freed pages instead of faulting them in anew.
+#[global_allocator]
+static GLOBAL: MiMalloc = MiMalloc;
+use burn::tensor::{Device, Tensor, TensorData};
+use criterion::{Criterion, criterion_group, criterion_main};
+use ggl_core::rng::seeded;
+use ggl_model::denoiser::{Denoiser, DenoiserConfig};
+use ggl_model::vae::{Vae, VaeConfig, testing::randomise_sdf_head};
+use rand::RngExt;
+
+fn uniform(n: usize, seed: u64) -> Vec<f32> {
+    let mut rng = seeded(seed);
+    (0..n).map(|_| rng.random_range(-1.0..1.0)).collect()
+}
+
+fn t3(v: Vec<f32>, shape: [usize; 3], d: &Device) -> Tensor<3> {
+    Tensor::<3>::from_data(TensorData::new(v, shape), d)
+}
+
+fn bench(c: &mut Criterion) {
+    let ad = Device::flex().autodiff();
+    let vc = VaeConfig::default();
+    let dc = DenoiserConfig::default();
+    let mut g = c.benchmark_group("model_default_size");
+    g.sample_size(10);
+
+    // The decoder call of one GG-Langevin step: token part, SDF at 1024 scan points, SDF and
+    // gradient at 1524 eikonal points, loss, backward to z.
+    let vae = randomise_sdf_head(Vae::new(&vc, &ad), 1);
+    let z0 = uniform(vc.latent_len(), 2);
+    let scan = uniform(1024 * 3, 3);
+    let eik = uniform(1524 * 3, 4);
+    g.bench_function("decoder_sdf_gradient_backward_2548_points", |b| {
+        b.iter(|| {
+            let z = t3(z0.clone(), [1, vc.tokens, vc.channels], &ad).require_grad();
+            let tokens = vae.decode_tokens(z.clone());
+            let f = vae.sdf(&tokens, t3(scan.clone(), [1, 1024, 3], &ad));
+            let (_, grad) = vae.sdf_with_gradient(&tokens, t3(eik.clone(), [1, 1524, 3], &ad));
+            let eikonal = grad
+                .powi_scalar(2)
+                .sum_dim(2)
+                .sqrt()
+                .sub_scalar(1.0)
+                .powi_scalar(2)
+                .mean();
+            let loss = f.abs().mean() + eikonal.mul_scalar(0.1);
+            z.grad(&loss.backward()).unwrap()
+        })
+    });
+
+    // One VAE training step: batch 8, 2048 input points, 2560 queries, eikonal on 512.
+    let (bsz, n, q, e) = (8, 2048, 2560, 512);
+    let input = uniform(bsz * n * 3, 5);
+    let queries = uniform(bsz * vc.tokens * 3, 6);
+    let pts = uniform(bsz * q * 3, 7);
+    let target = uniform(bsz * q, 8);
+    let mut model = Vae::new(&vc, &ad);
+    let mut optim = AdamWConfig::new().init();
+    g.bench_function("vae_train_step_batch8", |b| {
+        b.iter(|| {
+            let post = model.encode(
+                t3(input.clone(), [bsz, n, 3], &ad),
+                t3(queries.clone(), [bsz, vc.tokens, 3], &ad),
+            );
+            let noise = t3(
+                vec![0.0; bsz * vc.latent_len()],
+                [bsz, vc.tokens, vc.channels],
+                &ad,
+            );
+            let tokens = model.decode_tokens(post.sample(noise));
+            let points = t3(pts.clone(), [bsz, q, 3], &ad);
+            let f = model.sdf(&tokens, points.clone());
+            let (_, grad) = model.sdf_with_gradient(&tokens, points.slice([0..bsz, 0..e, 0..3]));
+            let t = Tensor::<2>::from_data(TensorData::new(target.clone(), [bsz, q]), &ad);
+            let loss = (f - t).abs().mean()
+                + grad
+                    .powi_scalar(2)
+                    .sum_dim(2)
+                    .sqrt()
+                    .sub_scalar(1.0)
+                    .powi_scalar(2)
+                    .mean()
+                    .mul_scalar(1e-3)
+                + post.kl().mul_scalar(1e-3);
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(1e-4, model.clone(), grads);
+        })
+    });
+
+    // One denoiser training step: batch 32 latents.
+    let mut den = Denoiser::new(&dc, &ad);
+    let mut optim = AdamWConfig::new().init();
+    let zs = uniform(32 * dc.tokens * dc.channels, 9);
+    let eps = uniform(32 * dc.tokens * dc.channels, 10);
+    g.bench_function("denoiser_train_step_batch32", |b| {
+        b.iter(|| {
+            let sig = Tensor::<1>::from_data(TensorData::new(vec![0.3f32; 32], [32]), &ad);
+            let z = t3(zs.clone(), [32, dc.tokens, dc.channels], &ad);
+            let e = t3(eps.clone(), [32, dc.tokens, dc.channels], &ad);
+            let eps_hat = den.eps_hat(z + e.clone().mul_scalar(0.3), sig, None);
+            let loss = (eps_hat - e).powi_scalar(2).mean();
+            let grads = GradientsParams::from_grads(loss.backward(), &den);
+            den = optim.step(1e-4, den.clone(), grads);
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,115 @@
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use ggl_model::denoiser::DenoiserConfig;
+use ggl_model::device::autodiff_device;
+use ggl_model::train::{StepReport, TrainPriorConfig, TrainVaeConfig, train_prior, train_vae};
+use ggl_model::vae::VaeConfig;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Deserialize;
+use serde::de::DeserializeOwned;
+
+use crate::cli::{TrainPriorArgs, TrainVaeArgs};
+
+/// A `--config` file: both sections optional.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConfigFile<M, T> {
+    #[serde(default)]
+    model: Option<M>,
+    #[serde(default)]
+    train: Option<T>,
+}
+
+fn read<M: DeserializeOwned + Default, T: DeserializeOwned + Default>(
+    path: Option<&Path>,
+) -> anyhow::Result<(M, T)> {
+    let Some(path) = path else {
+        return Ok((M::default(), T::default()));
+    };
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+    let c: ConfigFile<M, T> = serde_json::from_str(&text)
+        .with_context(|| format!("{}: invalid config", path.display()))?;
+    Ok((c.model.unwrap_or_default(), c.train.unwrap_or_default()))
+}
+
+fn bar(steps: usize) -> ProgressBar {
+    let pb = ProgressBar::new(steps as u64);
+    pb.set_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed_precise} (eta {eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    pb
+}
+
+fn report(pb: &ProgressBar) -> impl FnMut(&StepReport) + '_ {
+    move |r: &StepReport| {
+        pb.set_length(r.steps as u64);
+        pb.set_position(r.step as u64);
+        pb.set_message(format!(
+            "loss {:.4} | {:.2} steps/s",
+            r.loss, r.steps_per_second
+        ));
+    }
+}
+
+pub fn vae(args: &TrainVaeArgs) -> anyhow::Result<ExitCode> {
+    let (model, mut train): (VaeConfig, TrainVaeConfig) = read(args.config.as_deref())?;
+    if let Some(s) = args.steps {
+        train.steps = s;
+    }
+    if let Some(b) = args.batch {
+        train.batch = b;
+    }
+    let pb = bar(train.steps);
+    let summary = train_vae(
+        &args.data,
+        &args.out,
+        &model,
+        &train,
+        args.resume,
+        &autodiff_device(),
+        &mut report(&pb),
+    )?;
+    pb.finish_and_clear();
+    println!(
+        "trained the VAE for {} steps ({:.0} s of training); final loss {:.4}; run folder {}",
+        summary.steps,
+        summary.seconds,
+        summary.final_loss,
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn prior(args: &TrainPriorArgs) -> anyhow::Result<ExitCode> {
+    let (model, mut train): (DenoiserConfig, TrainPriorConfig) = read(args.config.as_deref())?;
+    if let Some(s) = args.steps {
+        train.steps = s;
+    }
+    if let Some(b) = args.batch {
+        train.batch = b;
+    }
+    let pb = bar(train.steps);
+    let summary = train_prior(
+        &args.vae,
+        &args.data,
+        &args.out,
+        &model,
+        &train,
+        args.resume,
+        &autodiff_device(),
+        &mut report(&pb),
+    )?;
+    pb.finish_and_clear();
+    println!(
+        "trained the prior for {} steps ({:.0} s of training); final loss {:.4}; run folder {}",
+        summary.steps,
+        summary.seconds,
+        summary.final_loss,
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,36 @@
+//! Training loops with checkpoints, resume and loss logs.
+
+pub mod checkpoint;
+pub mod data;
+pub mod log;
+mod prior;
+mod vae;
+
+pub use prior::{TrainPriorConfig, train_prior};
+pub use vae::{TrainVaeConfig, train_vae};
+
+/// What a training loop reports after each step.
+#[derive(Clone, Debug)]
+pub struct StepReport {
+    /// Steps done.
+    pub step: usize,
+    /// Steps in all.
+    pub steps: usize,
+    /// The step's loss.
+    pub loss: f64,
+    /// Its named parts.
+    pub parts: Vec<(String, f64)>,
+    /// Throughput of this session.
+    pub steps_per_second: f64,
+}
+
+/// The end of a training run.
+#[derive(Clone, Copy, Debug)]
+pub struct TrainSummary {
+    /// Steps done in all.
+    pub steps: usize,
+    /// Training seconds in all (over resumed sessions).
+    pub seconds: f64,
+    /// The last step's loss.
+    pub final_loss: f64,
+}

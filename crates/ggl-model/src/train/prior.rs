@@ -1,0 +1,282 @@
+//! Training the latent denoiser: `ggl train prior`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use burn::optim::{AdamWConfig, GradientsParams};
+use burn::tensor::{Device, Int, Tensor, TensorData};
+use ggl_core::rng::{derive_seed, seeded};
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::denoiser::{Denoiser, DenoiserConfig};
+use crate::run::{
+    load_run, module_from_bytes, module_to_bytes, read_config, save_run, write_config,
+};
+use crate::train::checkpoint::{self, CheckpointState};
+use crate::train::data::{BatchConfig, ShapeSet, draw_input, fps_queries};
+use crate::train::log::LossLog;
+use crate::train::{StepReport, TrainSummary};
+use crate::vae::{Vae, VaeConfig};
+use crate::{ModelError, Result};
+
+/// How the denoiser is trained: `ln sigma ~ N(mean, std^2)`, loss
+/// `mean (1 + sigma^2) (eps_hat - eps)^2` on encoder posterior samples of fresh surface samples.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainPriorConfig {
+    /// Optimiser steps. Default 4000.
+    pub steps: usize,
+    /// Latents per step. Default 32.
+    pub batch: usize,
+    /// AdamW learning rate (reference 1e-4). Default 3e-4.
+    pub lr: f64,
+    /// AdamW weight decay. Default 1e-4.
+    pub weight_decay: f32,
+    /// Mean of ln sigma (reference -1.2).
+    pub log_sigma_mean: f32,
+    /// Standard deviation of ln sigma (reference 1.2).
+    pub log_sigma_std: f32,
+    /// Measure the latents' scale before training and store it in the denoiser's config.
+    /// Default true.
+    pub measure_latent_scale: bool,
+    /// Seed of initialisation, batches, noise and dropout.
+    pub seed: u64,
+    /// Seconds between checkpoints. Default 120.
+    pub checkpoint_seconds: f64,
+    /// Input points of each encoding (noise and outliers are off).
+    pub input_points: usize,
+}
+
+impl Default for TrainPriorConfig {
+    fn default() -> Self {
+        TrainPriorConfig {
+            steps: 4000,
+            batch: 32,
+            lr: 3e-4,
+            weight_decay: 1e-4,
+            log_sigma_mean: -1.2,
+            log_sigma_std: 1.2,
+            measure_latent_scale: true,
+            seed: 0,
+            checkpoint_seconds: 120.0,
+            input_points: 2048,
+        }
+    }
+}
+
+const COLUMNS: [&str; 2] = ["loss", "seconds"];
+
+/// Posterior samples of `count` random shapes, flat `[count * M * C]`, with their classes.
+fn latents(
+    vae: &Vae,
+    vc: &VaeConfig,
+    set: &ShapeSet,
+    count: usize,
+    input_points: usize,
+    rng: &mut ggl_core::rng::GglRng,
+    device: &Device,
+) -> Result<(Vec<f32>, Vec<i64>)> {
+    let cfg = BatchConfig {
+        input_points,
+        ..Default::default()
+    };
+    let (mut input, mut queries, mut classes) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..count {
+        let i = rng.random_range(0..set.samples.len());
+        let pts = draw_input(&set.samples[i], &cfg, false, rng);
+        queries.extend(fps_queries(&pts, vc.tokens)?);
+        input.extend(pts.iter().flat_map(|p| [p.x, p.y, p.z]));
+        classes.push(set.class_of[i] as i64);
+    }
+    let t3 =
+        |v: Vec<f32>, n: usize| Tensor::<3>::from_data(TensorData::new(v, [count, n, 3]), device);
+    let post = vae.encode(t3(input, input_points), t3(queries, vc.tokens));
+    let noise: Vec<f32> = (0..count * vc.latent_len())
+        .map(|_| StandardNormal.sample(rng))
+        .collect();
+    let z = post.sample(Tensor::<3>::from_data(
+        TensorData::new(noise, [count, vc.tokens, vc.channels]),
+        device,
+    ));
+    Ok((
+        z.into_data()
+            .try_to_vec::<f32>()
+            .map_err(|e| ModelError::Invalid(format!("{e:?}")))?,
+        classes,
+    ))
+}
+
+/// Train a denoiser on latents of the VAE in `vae_run`, encoding the shapes under `data`,
+/// into the run folder `out`. `device` must have autodiff (the VAE runs without it).
+#[allow(clippy::too_many_arguments)]
+pub fn train_prior(
+    vae_run: &Path,
+    data: &Path,
+    out: &Path,
+    denoiser_config: &DenoiserConfig,
+    train: &TrainPriorConfig,
+    resume: bool,
+    device: &Device,
+    on_step: &mut dyn FnMut(&StepReport),
+) -> Result<TrainSummary> {
+    let plain = device.clone().without_autodiff();
+    let (vc, vae) = load_run(vae_run, &plain, |c: &VaeConfig, d| {
+        c.validate()?;
+        Ok(Vae::new(c, d))
+    })?;
+    let set = ShapeSet::load(data)?;
+    let (mut dc, tc, ckpt) = if resume {
+        let ckpt = checkpoint::load(out)?.ok_or_else(|| {
+            ModelError::Invalid(format!("{}: no checkpoint to resume from", out.display()))
+        })?;
+        let dc: DenoiserConfig = read_config(&out.join("config.json"))?;
+        let mut tc: TrainPriorConfig = read_config(&out.join("train.json"))?;
+        tc.steps = train.steps;
+        (dc, tc, Some(ckpt))
+    } else {
+        if checkpoint::load(out)?.is_some() {
+            return Err(ModelError::Invalid(format!(
+                "{}: already holds a training run; pass --resume to continue it or choose another folder",
+                out.display()
+            )));
+        }
+        (denoiser_config.clone(), train.clone(), None)
+    };
+    if dc.tokens != vc.tokens || dc.channels != vc.channels {
+        return Err(ModelError::Invalid(format!(
+            "the denoiser's latent shape {}x{} differs from the VAE's {}x{}",
+            dc.tokens, dc.channels, vc.tokens, vc.channels
+        )));
+    }
+    if dc.classes > 0 && dc.classes < set.classes.len() {
+        return Err(ModelError::Invalid(format!(
+            "{} classes configured for {} in the data",
+            dc.classes,
+            set.classes.len()
+        )));
+    }
+    if ckpt.is_none() && tc.measure_latent_scale {
+        let mut rng = seeded(derive_seed(tc.seed, "latent-scale"));
+        let (z, _) = latents(
+            &vae,
+            &vc,
+            &set,
+            64.min(4 * set.samples.len()).max(8),
+            tc.input_points,
+            &mut rng,
+            &plain,
+        )?;
+        let mean = z.iter().map(|&v| v as f64).sum::<f64>() / z.len() as f64;
+        let var = z.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / z.len() as f64;
+        dc.latent_scale = (var.sqrt() as f32).max(1e-4);
+    }
+    dc.validate()?;
+    std::fs::create_dir_all(out).map_err(|e| ModelError::Io {
+        path: out.into(),
+        source: e,
+    })?;
+    write_config(&out.join("config.json"), &dc)?;
+    write_config(&out.join("train.json"), &tc)?;
+
+    device.seed(tc.seed);
+    let mut model = Denoiser::new(&dc, device);
+    let mut optim = AdamWConfig::new().with_weight_decay(tc.weight_decay).init();
+    let (mut step, mut seconds) = (0, 0.0);
+    let mut log = LossLog::new(&COLUMNS);
+    if let Some(c) = ckpt {
+        model = module_from_bytes(model, &c.model, "checkpoint")?;
+        optim = optim
+            .from_bytes(burn::tensor::Bytes::from_bytes_vec(c.optimizer))
+            .map_err(|e| ModelError::Weights {
+                what: "optimizer checkpoint".into(),
+                message: e.to_string(),
+            })?;
+        step = c.state.step;
+        seconds = c.state.seconds;
+        log = LossLog::read(&out.join("loss.csv"), &COLUMNS, step)?;
+    }
+    let save = |model: &Denoiser,
+                optim: &burn::optim::ModuleOptimizer,
+                step: usize,
+                seconds: f64,
+                log: &LossLog|
+     -> Result<()> {
+        let opt = optim
+            .into_bytes()
+            .map_err(|e| ModelError::Invalid(format!("cannot serialise the optimizer: {e}")))?;
+        checkpoint::save(
+            out,
+            &CheckpointState { step, seconds },
+            &module_to_bytes(model)?,
+            &opt,
+        )?;
+        save_run(out, &dc, model)?;
+        log.write(out, "denoiser training loss")
+    };
+    let (b, m, c) = (tc.batch, dc.tokens, dc.channels);
+    let session = Instant::now();
+    let mut last_save = Instant::now();
+    let start_step = step;
+    while step < tc.steps {
+        let t0 = Instant::now();
+        let mut rng = seeded(derive_seed(tc.seed, &format!("prior-step-{step}")));
+        device.seed(derive_seed(tc.seed, &format!("prior-dropout-{step}")));
+        let (z, classes) = latents(&vae, &vc, &set, b, tc.input_points, &mut rng, &plain)?;
+        let z: Vec<f32> = z.iter().map(|v| v / dc.latent_scale).collect();
+        let eps: Vec<f32> = (0..b * m * c)
+            .map(|_| StandardNormal.sample(&mut rng))
+            .collect();
+        let sigma: Vec<f32> = (0..b)
+            .map(|_| {
+                let n: f32 = StandardNormal.sample(&mut rng);
+                (tc.log_sigma_mean + tc.log_sigma_std * n).exp()
+            })
+            .collect();
+        let z = Tensor::<3>::from_data(TensorData::new(z, [b, m, c]), device);
+        let eps = Tensor::<3>::from_data(TensorData::new(eps, [b, m, c]), device);
+        let sig = Tensor::<1>::from_data(TensorData::new(sigma, [b]), device);
+        let col = |t: Tensor<1>| t.unsqueeze_dim::<2>(1).unsqueeze_dim::<3>(2);
+        let noisy = z + eps.clone() * col(sig.clone());
+        let class = (dc.classes > 0)
+            .then(|| Tensor::<1, Int>::from_data(TensorData::new(classes, [b]), device));
+        let eps_hat = model.eps_hat(noisy, sig.clone(), class);
+        let weight = col(sig.powi_scalar(2).add_scalar(1.0));
+        let loss = ((eps_hat - eps).powi_scalar(2) * weight).mean();
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        let total = loss
+            .into_data()
+            .try_to_vec::<f32>()
+            .map(|v| v[0] as f64)
+            .unwrap_or(f64::NAN);
+        model = optim.step(tc.lr, model, grads);
+        step += 1;
+        let dt = t0.elapsed().as_secs_f64();
+        seconds += dt;
+        log.push(step, vec![total, dt]);
+        if !total.is_finite() {
+            return Err(ModelError::Invalid(format!(
+                "loss became {total} at step {step}; lower the learning rate"
+            )));
+        }
+        on_step(&StepReport {
+            step,
+            steps: tc.steps,
+            loss: total,
+            parts: Vec::new(),
+            steps_per_second: (step - start_step) as f64
+                / session.elapsed().as_secs_f64().max(1e-9),
+        });
+        if last_save.elapsed().as_secs_f64() >= tc.checkpoint_seconds {
+            save(&model, &optim, step, seconds, &log)?;
+            last_save = Instant::now();
+        }
+    }
+    save(&model, &optim, step, seconds, &log)?;
+    Ok(TrainSummary {
+        steps: step,
+        seconds,
+        final_loss: log.rows.last().map(|r| r.1[0]).unwrap_or(f64::NAN),
+    })
+}

@@ -1,0 +1,288 @@
+//! Training the VAE: `ggl train vae`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use burn::optim::{AdamWConfig, GradientsParams};
+use burn::tensor::{Device, Tensor, TensorData};
+use ggl_core::rng::{derive_seed, seeded};
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::run::{module_from_bytes, module_to_bytes, read_config, save_run, write_config};
+use crate::train::checkpoint::{self, CheckpointState};
+use crate::train::data::{BatchConfig, ShapeSet, draw_shape_batch};
+use crate::train::log::LossLog;
+use crate::train::{StepReport, TrainSummary};
+use crate::vae::{Vae, VaeConfig};
+use crate::{ModelError, Result};
+
+/// How the VAE is trained. The loss is METHOD.md's:
+/// `L1(volume) + near_weight * L1(near) + surface_weight * mean|f(surface)| +
+/// eikonal_weight * eikonal + kl_weight * KL`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainVaeConfig {
+    /// Optimiser steps. Default 2000.
+    pub steps: usize,
+    /// Shapes per step. Default 8.
+    pub batch: usize,
+    /// AdamW learning rate (reference 5e-5 at a far larger batch). Default 3e-4.
+    pub lr: f64,
+    /// AdamW betas (reference 0.3, 0.9). Default (0.9, 0.99).
+    pub betas: (f32, f32),
+    /// AdamW weight decay. Default 1e-4.
+    pub weight_decay: f32,
+    /// Weight of the near-surface L1 term (reference 10).
+    pub near_weight: f32,
+    /// Weight of the surface term (reference 1).
+    pub surface_weight: f32,
+    /// Weight of the eikonal term (reference 1e-3).
+    pub eikonal_weight: f32,
+    /// Weight of the KL term (reference 1e-3).
+    pub kl_weight: f32,
+    /// Seed of initialisation and of every batch.
+    pub seed: u64,
+    /// Seconds between checkpoints. Default 120.
+    pub checkpoint_seconds: f64,
+    /// How batches are drawn.
+    pub data: BatchConfig,
+}
+
+impl Default for TrainVaeConfig {
+    fn default() -> Self {
+        TrainVaeConfig {
+            steps: 2000,
+            batch: 8,
+            lr: 3e-4,
+            betas: (0.9, 0.99),
+            weight_decay: 1e-4,
+            near_weight: 10.0,
+            surface_weight: 1.0,
+            eikonal_weight: 1e-3,
+            kl_weight: 1e-3,
+            seed: 0,
+            checkpoint_seconds: 120.0,
+            data: BatchConfig::default(),
+        }
+    }
+}
+
+const COLUMNS: [&str; 7] = [
+    "loss",
+    "volume_l1",
+    "near_l1",
+    "surface",
+    "eikonal",
+    "kl",
+    "seconds",
+];
+
+/// The pieces of one step's loss.
+struct LossParts {
+    total: Tensor<1>,
+    parts: [Tensor<1>; 5],
+}
+
+fn vae_loss(
+    vae: &Vae,
+    set: &ShapeSet,
+    vc: &VaeConfig,
+    tc: &TrainVaeConfig,
+    step: usize,
+    device: &Device,
+) -> Result<LossParts> {
+    let mut rng = seeded(derive_seed(tc.seed, &format!("vae-step-{step}")));
+    let b = tc.batch;
+    let d = &tc.data;
+    let (mut input, mut queries, mut points, mut sdf) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..b {
+        let s = &set.samples[rng.random_range(0..set.samples.len())];
+        let sb = draw_shape_batch(s, d, vc.tokens, &mut rng)?;
+        input.extend(sb.input);
+        queries.extend(sb.queries);
+        points.extend(sb.points);
+        sdf.extend(sb.sdf);
+    }
+    let nq = d.volume_points + d.near_points + d.surface_points;
+    let t3 = |v: Vec<f32>, n: usize| Tensor::<3>::from_data(TensorData::new(v, [b, n, 3]), device);
+    let noise: Vec<f32> = (0..b * vc.latent_len())
+        .map(|_| StandardNormal.sample(&mut rng))
+        .collect();
+    let noise = Tensor::<3>::from_data(TensorData::new(noise, [b, vc.tokens, vc.channels]), device);
+    let posterior = vae.encode(t3(input, d.input_points), t3(queries, vc.tokens));
+    let z = posterior.sample(noise);
+    let tokens = vae.decode_tokens(z);
+    let points = t3(points, nq);
+    let f = vae.sdf(&tokens, points.clone());
+    // The eikonal term on a subset: half from the volume points, half near the surface.
+    let (v, n) = (d.volume_points, d.near_points);
+    let (ev, en) = (
+        (d.eikonal_points / 2).min(v),
+        (d.eikonal_points - d.eikonal_points / 2).min(n),
+    );
+    let eik_points = Tensor::cat(
+        vec![
+            points.clone().slice([0..b, 0..ev, 0..3]),
+            points.slice([0..b, v..v + en, 0..3]),
+        ],
+        1,
+    );
+    let (_, g) = vae.sdf_with_gradient(&tokens, eik_points);
+    let target = Tensor::<2>::from_data(TensorData::new(sdf, [b, nq]), device);
+    let err = (f.clone() - target).abs();
+    let volume = err.clone().slice([0..b, 0..v]).mean();
+    let near = err.slice([0..b, v..v + n]).mean();
+    let surface = f.slice([0..b, v + n..nq]).abs().mean();
+    let gn = g.powi_scalar(2).sum_dim(2).add_scalar(1e-12).sqrt();
+    let eikonal = gn.sub_scalar(1.0).powi_scalar(2).mean();
+    let kl = posterior.kl();
+    let total = volume.clone()
+        + near.clone().mul_scalar(tc.near_weight)
+        + surface.clone().mul_scalar(tc.surface_weight)
+        + eikonal.clone().mul_scalar(tc.eikonal_weight)
+        + kl.clone().mul_scalar(tc.kl_weight);
+    Ok(LossParts {
+        total,
+        parts: [volume, near, surface, eikonal, kl],
+    })
+}
+
+fn scalar(t: Tensor<1>) -> f64 {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .map(|v| v[0] as f64)
+        .unwrap_or(f64::NAN)
+}
+
+/// Train a VAE on the prepared shapes under `data` into the run folder `out`.
+///
+/// With `resume`, the run continues from its last checkpoint with the configs saved in it
+/// (only `steps` is taken from `train`, so a run can be extended). `device` must have autodiff.
+pub fn train_vae(
+    data: &Path,
+    out: &Path,
+    vae_config: &VaeConfig,
+    train: &TrainVaeConfig,
+    resume: bool,
+    device: &Device,
+    on_step: &mut dyn FnMut(&StepReport),
+) -> Result<TrainSummary> {
+    let (vc, tc, ckpt) = if resume {
+        let ckpt = checkpoint::load(out)?.ok_or_else(|| {
+            ModelError::Invalid(format!("{}: no checkpoint to resume from", out.display()))
+        })?;
+        let vc: VaeConfig = read_config(&out.join("config.json"))?;
+        let mut tc: TrainVaeConfig = read_config(&out.join("train.json"))?;
+        tc.steps = train.steps;
+        (vc, tc, Some(ckpt))
+    } else {
+        if checkpoint::load(out)?.is_some() {
+            return Err(ModelError::Invalid(format!(
+                "{}: already holds a training run; pass --resume to continue it or choose another folder",
+                out.display()
+            )));
+        }
+        (vae_config.clone(), train.clone(), None)
+    };
+    vc.validate()?;
+    if tc.batch == 0 || tc.steps == 0 {
+        return Err(ModelError::Invalid(
+            "steps and batch must be positive".into(),
+        ));
+    }
+    let set = ShapeSet::load(data)?;
+    std::fs::create_dir_all(out).map_err(|e| ModelError::Io {
+        path: out.into(),
+        source: e,
+    })?;
+    write_config(&out.join("config.json"), &vc)?;
+    write_config(&out.join("train.json"), &tc)?;
+
+    device.seed(tc.seed);
+    let mut vae = Vae::new(&vc, device);
+    let mut optim = AdamWConfig::new()
+        .with_beta_1(tc.betas.0)
+        .with_beta_2(tc.betas.1)
+        .with_weight_decay(tc.weight_decay)
+        .init();
+    let (mut step, mut seconds) = (0, 0.0);
+    let mut log = LossLog::new(&COLUMNS);
+    if let Some(c) = ckpt {
+        vae = module_from_bytes(vae, &c.model, "checkpoint")?;
+        optim = optim
+            .from_bytes(burn::tensor::Bytes::from_bytes_vec(c.optimizer))
+            .map_err(|e| ModelError::Weights {
+                what: "optimizer checkpoint".into(),
+                message: e.to_string(),
+            })?;
+        step = c.state.step;
+        seconds = c.state.seconds;
+        log = LossLog::read(&out.join("loss.csv"), &COLUMNS, step)?;
+    }
+    let save = |vae: &Vae,
+                optim: &burn::optim::ModuleOptimizer,
+                step: usize,
+                seconds: f64,
+                log: &LossLog|
+     -> Result<()> {
+        let opt = optim
+            .into_bytes()
+            .map_err(|e| ModelError::Invalid(format!("cannot serialise the optimizer: {e}")))?;
+        checkpoint::save(
+            out,
+            &CheckpointState { step, seconds },
+            &module_to_bytes(vae)?,
+            &opt,
+        )?;
+        save_run(out, &vc, vae)?;
+        log.write(out, "VAE training loss")
+    };
+    let session = Instant::now();
+    let mut last_save = Instant::now();
+    let start_step = step;
+    while step < tc.steps {
+        let t0 = Instant::now();
+        let l = vae_loss(&vae, &set, &vc, &tc, step, device)?;
+        let parts: Vec<f64> = l.parts.iter().cloned().map(scalar).collect();
+        let grads = GradientsParams::from_grads(l.total.backward(), &vae);
+        let total = scalar(l.total);
+        vae = optim.step(tc.lr, vae, grads);
+        step += 1;
+        let dt = t0.elapsed().as_secs_f64();
+        seconds += dt;
+        let mut row = vec![total];
+        row.extend(&parts);
+        row.push(dt);
+        log.push(step, row);
+        if !total.is_finite() {
+            return Err(ModelError::Invalid(format!(
+                "loss became {total} at step {step}; lower the learning rate"
+            )));
+        }
+        on_step(&StepReport {
+            step,
+            steps: tc.steps,
+            loss: total,
+            parts: COLUMNS[1..6]
+                .iter()
+                .map(|s| s.to_string())
+                .zip(parts)
+                .collect(),
+            steps_per_second: (step - start_step) as f64
+                / session.elapsed().as_secs_f64().max(1e-9),
+        });
+        if last_save.elapsed().as_secs_f64() >= tc.checkpoint_seconds {
+            save(&vae, &optim, step, seconds, &log)?;
+            last_save = Instant::now();
+        }
+    }
+    save(&vae, &optim, step, seconds, &log)?;
+    Ok(TrainSummary {
+        steps: step,
+        seconds,
+        final_loss: log.rows.last().map(|r| r.1[0]).unwrap_or(f64::NAN),
+    })
+}

@@ -1,0 +1,66 @@
+//! The VAE as ggl-core sees it: encode a point cloud, and a latent's decoder as a signed
+//! distance oracle for marching cubes.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use ggl_core::marching_cubes::SdfOracle;
+use ggl_core::math::{Point3, Real};
+
+use crate::Result;
+use crate::train::data::fps_queries;
+use crate::vae::{DecoderTokens, Posterior, Vae, VaeConfig};
+
+impl Vae {
+    /// Encode one point cloud (unit-sphere frame) with farthest-point query tokens.
+    pub fn encode_cloud(
+        &self,
+        config: &VaeConfig,
+        points: &[Point3],
+        device: &Device,
+    ) -> Result<Posterior> {
+        let queries = fps_queries(points, config.tokens)?;
+        let flat: Vec<f32> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        let x = Tensor::<3>::from_data(TensorData::new(flat, [1, points.len(), 3]), device);
+        let q = Tensor::<3>::from_data(TensorData::new(queries, [1, config.tokens, 3]), device);
+        Ok(self.encode(x, q))
+    }
+}
+
+/// One latent's decoder, token part computed once, answering batches of SDF queries.
+pub struct LatentSdf<'a> {
+    vae: &'a Vae,
+    tokens: DecoderTokens,
+    device: Device,
+}
+
+impl<'a> LatentSdf<'a> {
+    /// Prepare the decoder of latent `z` `[1, M, C]`.
+    pub fn new(vae: &'a Vae, z: Tensor<3>) -> Self {
+        let device = z.device();
+        LatentSdf {
+            vae,
+            tokens: vae.decode_tokens(z),
+            device,
+        }
+    }
+}
+
+impl SdfOracle for LatentSdf<'_> {
+    fn evaluate(&self, points: &[Point3]) -> Vec<Real> {
+        let flat: Vec<f32> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        let x = Tensor::<3>::from_data(TensorData::new(flat, [1, points.len(), 3]), &self.device);
+        self.vae
+            .sdf(&self.tokens, x)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap_or_else(|_| vec![Real::NAN; points.len()])
+    }
+
+    fn batch_size(&self) -> usize {
+        16_384
+    }
+
+    // burn spreads each batch over the threads itself.
+    fn parallel_batches(&self) -> bool {
+        false
+    }
+}

@@ -1,0 +1,91 @@
+//! Tiny configs and data shared by the model tests.
+
+use std::path::Path;
+
+use ggl_core::dataset::{PrepareConfig, prepare_mesh};
+use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
+use ggl_model::denoiser::DenoiserConfig;
+use ggl_model::train::data::BatchConfig;
+use ggl_model::train::{TrainPriorConfig, TrainVaeConfig};
+use ggl_model::vae::VaeConfig;
+
+pub fn tiny_vae() -> VaeConfig {
+    VaeConfig {
+        tokens: 16,
+        channels: 4,
+        width: 32,
+        heads: 2,
+        encoder_blocks: 1,
+        decoder_blocks: 1,
+        frequencies: 6,
+        ff_mult: 2,
+    }
+}
+
+pub fn tiny_denoiser() -> DenoiserConfig {
+    DenoiserConfig {
+        tokens: 16,
+        channels: 4,
+        width: 32,
+        heads: 2,
+        blocks: 2,
+        ff_mult: 2,
+        noise_embedding: 32,
+        ..Default::default()
+    }
+}
+
+pub fn tiny_train(steps: usize) -> TrainVaeConfig {
+    TrainVaeConfig {
+        steps,
+        batch: 2,
+        lr: 1e-3,
+        checkpoint_seconds: 1e9,
+        data: BatchConfig {
+            input_points: 256,
+            volume_points: 256,
+            near_points: 256,
+            surface_points: 128,
+            eikonal_points: 64,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+pub fn tiny_prior_train(steps: usize) -> TrainPriorConfig {
+    TrainPriorConfig {
+        steps,
+        batch: 4,
+        checkpoint_seconds: 1e9,
+        input_points: 256,
+        ..Default::default()
+    }
+}
+
+/// Prepared samples of `n` synthetic shapes under `dir/<category>/`.
+pub fn prepared_shapes(dir: &Path, category: Category, n: usize) {
+    let out = dir.join(category.name());
+    std::fs::create_dir_all(&out).unwrap();
+    for index in 0..n {
+        let key = ShapeKey {
+            category,
+            split: Split::Train,
+            seed: 0,
+            index,
+        };
+        let mesh = synthesize(&key, &SynthConfig { resolution: 64 })
+            .unwrap()
+            .mesh;
+        let cfg = PrepareConfig {
+            surface: 4096,
+            volume: 4096,
+            near: 4096,
+            ..Default::default()
+        };
+        prepare_mesh(&mesh, &cfg, index as u64)
+            .unwrap()
+            .write_npz(&out.join(format!("{}.npz", key.id())))
+            .unwrap();
+    }
+}

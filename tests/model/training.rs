@@ -1,0 +1,178 @@
+use std::path::Path;
+
+use burn::tensor::{Device, Tensor, TensorData};
+use ggl_core::synth::Category;
+use ggl_model::denoiser::{Denoiser, DenoiserConfig};
+use ggl_model::run::load_run;
+use ggl_model::train::{train_prior, train_vae};
+use ggl_model::vae::{Vae, VaeConfig};
+
+use crate::common::{prepared_shapes, tiny_denoiser, tiny_prior_train, tiny_train, tiny_vae};
+
+fn ad() -> Device {
+    Device::flex().autodiff()
+}
+
+fn data3(v: Vec<f32>, shape: [usize; 3]) -> Tensor<3> {
+    Tensor::<3>::from_data(TensorData::new(v, shape), &Device::flex())
+}
+
+fn wave(n: usize, k: f32) -> Vec<f32> {
+    (0..n).map(|i| (i as f32 * k).sin()).collect()
+}
+
+/// The outputs of a trained VAE on fixed inputs (weights files also hold random parameter
+/// ids, so their bytes cannot be compared).
+fn vae_fingerprint(run: &Path) -> Vec<f32> {
+    let (c, vae) = load_run(run, &Device::flex(), |c: &VaeConfig, d| Ok(Vae::new(c, d))).unwrap();
+    let post = vae.encode(
+        data3(wave(300, 0.3), [1, 100, 3]),
+        data3(wave(3 * c.tokens, 0.7), [1, c.tokens, 3]),
+    );
+    let tokens = vae.decode_tokens(post.mean.clone());
+    let f = vae.sdf(&tokens, data3(wave(150, 0.9), [1, 50, 3]));
+    let mut out = post.mean.into_data().try_to_vec::<f32>().unwrap();
+    out.extend(f.into_data().try_to_vec::<f32>().unwrap());
+    out
+}
+
+fn denoiser_fingerprint(run: &Path) -> Vec<f32> {
+    let (c, den) = load_run(run, &Device::flex(), |c: &DenoiserConfig, d| {
+        Ok(Denoiser::new(c, d))
+    })
+    .unwrap();
+    let z = data3(
+        wave(2 * c.tokens * c.channels, 0.4),
+        [2, c.tokens, c.channels],
+    );
+    let sigma = Tensor::<1>::from_data(TensorData::new(vec![0.1f32, 1.0], [2]), &Device::flex());
+    den.eps_hat(z, sigma, None)
+        .into_data()
+        .try_to_vec::<f32>()
+        .unwrap()
+}
+
+#[test]
+fn same_seed_same_weights_and_resume_equals_an_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    prepared_shapes(&data, Category::Table, 2);
+    let full = dir.path().join("full");
+    train_vae(
+        &data,
+        &full,
+        &tiny_vae(),
+        &tiny_train(4),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let again = dir.path().join("again");
+    train_vae(
+        &data,
+        &again,
+        &tiny_vae(),
+        &tiny_train(4),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(
+        vae_fingerprint(&full) == vae_fingerprint(&again),
+        "same seed, same weights"
+    );
+    // Two steps, a stop, then a resume to four.
+    let split = dir.path().join("split");
+    train_vae(
+        &data,
+        &split,
+        &tiny_vae(),
+        &tiny_train(2),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(vae_fingerprint(&split) != vae_fingerprint(&full));
+    let s = train_vae(
+        &data,
+        &split,
+        &tiny_vae(),
+        &tiny_train(4),
+        true,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(s.steps, 4);
+    assert!(
+        vae_fingerprint(&split) == vae_fingerprint(&full),
+        "resume gives the uninterrupted run's weights"
+    );
+    let csv = std::fs::read_to_string(split.join("loss.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5, "one header and four steps:\n{csv}");
+    assert!(split.join("loss.png").exists());
+    // Starting over a run without --resume is refused.
+    let err = train_vae(
+        &data,
+        &split,
+        &tiny_vae(),
+        &tiny_train(4),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("--resume"), "{err}");
+
+    // The prior: same for its loop (dropout included).
+    let p_full = dir.path().join("p_full");
+    train_prior(
+        &full,
+        &data,
+        &p_full,
+        &tiny_denoiser(),
+        &tiny_prior_train(4),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let p_split = dir.path().join("p_split");
+    train_prior(
+        &full,
+        &data,
+        &p_split,
+        &tiny_denoiser(),
+        &tiny_prior_train(2),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    train_prior(
+        &full,
+        &data,
+        &p_split,
+        &tiny_denoiser(),
+        &tiny_prior_train(4),
+        true,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(
+        denoiser_fingerprint(&p_full) == denoiser_fingerprint(&p_split),
+        "prior resume"
+    );
+    let cfg: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p_full.join("config.json")).unwrap())
+            .unwrap();
+    let scale = cfg["latent_scale"].as_f64().unwrap();
+    assert!(
+        scale > 0.0 && scale != 1.0,
+        "latent scale measured: {scale}"
+    );
+}
