@@ -1,5 +1,7 @@
 //! Tiny configs and data shared by the model tests.
 
+use std::sync::Mutex;
+
 use std::path::Path;
 
 use ggl_core::dataset::{PrepareConfig, prepare_mesh};
@@ -89,3 +91,7 @@ pub fn prepared_shapes(dir: &Path, category: Category, n: usize) {
             .unwrap();
     }
 }
+
+/// Burn's random numbers (parameter initialisation, dropout) come from one stream per device,
+/// shared by every thread: tests that train, and compare weights, take turns.
+pub static TRAINING: Mutex<()> = Mutex::new(());

@@ -15,6 +15,9 @@ use crate::common::prepared_shapes;
 
 #[test]
 fn the_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
     prepared_shapes(&data, Category::Car, 2);

@@ -54,6 +54,9 @@ fn denoiser_fingerprint(run: &Path) -> Vec<f32> {
 
 #[test]
 fn same_seed_same_weights_and_resume_equals_an_uninterrupted_run() {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
     prepared_shapes(&data, Category::Table, 2);

@@ -159,6 +159,9 @@ fn scalar(t: Tensor<1>) -> f64 {
 
 /// Train a VAE on the prepared shapes under `data` into the run folder `out`.
 ///
+/// Initialisation draws from burn's per-device random stream (seeded from `train.seed`), so
+/// two trainings in one process at once would disturb each other's seeding; run them in turn.
+///
 /// With `resume`, the run continues from its last checkpoint with the configs saved in it
 /// (only `steps` is taken from `train`, so a run can be extended). `device` must have autodiff.
 pub fn train_vae(
