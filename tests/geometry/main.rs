@@ -4,6 +4,7 @@ mod io;
 mod marching_cubes;
 mod metrics;
 mod render;
+mod sampler;
 mod sampling;
 mod scan;
 mod sdf;

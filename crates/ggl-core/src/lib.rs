@@ -33,6 +33,7 @@ pub mod partitioning;
 pub mod query;
 pub mod render;
 pub mod rng;
+pub mod sampler;
 pub mod sampling;
 pub mod scan;
 pub mod shape;

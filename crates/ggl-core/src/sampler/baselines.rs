@@ -1,0 +1,258 @@
+//! The comparison samplers of the paper, on the same latent space and loss.
+
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::math::Real;
+use crate::rng::GglRng;
+use crate::sampler::{Adam, Guidance, NoisePredictor, StepInfo, TracePoint, karras};
+
+fn noise(n: usize, rng: &mut GglRng) -> Vec<Real> {
+    (0..n)
+        .map(|_| <StandardNormal as Distribution<Real>>::sample(&StandardNormal, rng))
+        .collect()
+}
+
+/// MAP: Adam on `L(z) + xi |z|^2` from the encoder's latent.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MapConfig {
+    /// Steps.
+    pub steps: usize,
+    /// Adam learning rate.
+    pub lr: Real,
+    /// Weight of the latent norm penalty.
+    pub xi: Real,
+}
+
+/// Run MAP optimisation.
+pub fn map(
+    guidance: &dyn Guidance,
+    z0: &[Real],
+    cfg: &MapConfig,
+    rng: &mut GglRng,
+    on_step: &mut dyn FnMut(&StepInfo),
+) -> (Vec<Real>, Vec<TracePoint>) {
+    let mut z = z0.to_vec();
+    let mut adam = Adam::new(z.len());
+    let mut trace = Vec::new();
+    for k in 0..cfg.steps {
+        let l = guidance.evaluate(&z, rng);
+        let g: Vec<Real> = l
+            .gradient
+            .iter()
+            .zip(&z)
+            .map(|(g, v)| g + 2.0 * cfg.xi * v)
+            .collect();
+        adam.step(&mut z, &g, cfg.lr);
+        if k % 10 == 0 || k + 1 == cfg.steps {
+            trace.push(TracePoint::new(k, 0.0, &l));
+        }
+        on_step(&StepInfo {
+            step: k + 1,
+            steps: cfg.steps,
+            sigma: 0.0,
+            loss: l.loss,
+        });
+    }
+    (z, trace)
+}
+
+/// DPS: Heun steps of the probability-flow ODE on a Karras schedule from the encoder latent
+/// plus `sigma_max` noise, each followed by a guidance step with the loss of the denoised
+/// estimate, backpropagated through the denoiser.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DpsConfig {
+    /// Steps (reference 500).
+    pub steps: usize,
+    /// Largest sigma (reference 10).
+    pub sigma_max: Real,
+    /// Smallest sigma (reference 0.02).
+    pub sigma_min: Real,
+    /// Karras exponent (reference 7).
+    pub rho: Real,
+    /// Guidance learning rate (reference 0.05).
+    pub lr: Real,
+    /// Use Adam (true) or the original normalised gradient step `lr * g / |g|`.
+    pub adam: bool,
+}
+
+impl Default for DpsConfig {
+    fn default() -> Self {
+        DpsConfig {
+            steps: 500,
+            sigma_max: 10.0,
+            sigma_min: 0.02,
+            rho: 7.0,
+            lr: 0.05,
+            adam: true,
+        }
+    }
+}
+
+/// Run DPS.
+pub fn dps(
+    prior: &dyn NoisePredictor,
+    guidance: &dyn Guidance,
+    z_enc: &[Real],
+    cfg: &DpsConfig,
+    rng: &mut GglRng,
+    on_step: &mut dyn FnMut(&StepInfo),
+) -> (Vec<Real>, Vec<TracePoint>) {
+    let sigmas = karras(cfg.sigma_max, cfg.sigma_min, cfg.steps, cfg.rho);
+    let n = z_enc.len();
+    let mut z: Vec<Real> = z_enc
+        .iter()
+        .zip(noise(n, rng))
+        .map(|(a, e)| a + cfg.sigma_max * e)
+        .collect();
+    let mut adam = Adam::new(n);
+    let mut trace = Vec::new();
+    for (k, &s) in sigmas.iter().enumerate() {
+        let s_next = sigmas.get(k + 1).copied().unwrap_or(0.0);
+        // The denoised estimate and the guidance gradient through it:
+        // d L(z - s eps(z)) / dz = g - s (d eps / dz)^T g.
+        let eps = prior.eps_hat(&z, s);
+        let z0: Vec<Real> = z.iter().zip(&eps).map(|(a, e)| a - s * e).collect();
+        let l = guidance.evaluate(&z0, rng);
+        let (_, vjp) = prior.eps_hat_vjp(&z, s, &l.gradient);
+        let g: Vec<Real> = l
+            .gradient
+            .iter()
+            .zip(&vjp)
+            .map(|(g, v)| g - s * v)
+            .collect();
+        // Heun step of dz/dsigma = eps_hat.
+        let dt = s_next - s;
+        let euler: Vec<Real> = z.iter().zip(&eps).map(|(a, e)| a + dt * e).collect();
+        if s_next > 0.0 {
+            let eps2 = prior.eps_hat(&euler, s_next);
+            z = z
+                .iter()
+                .zip(eps.iter().zip(&eps2))
+                .map(|(a, (e1, e2))| a + dt * 0.5 * (e1 + e2))
+                .collect();
+        } else {
+            z = euler;
+        }
+        if cfg.adam {
+            adam.step(&mut z, &g, cfg.lr);
+        } else {
+            let norm = g.iter().map(|v| v * v).sum::<Real>().sqrt().max(1e-12);
+            z.iter_mut()
+                .zip(&g)
+                .for_each(|(a, v)| *a -= cfg.lr * v / norm);
+        }
+        if k % 10 == 0 || k + 1 == cfg.steps {
+            trace.push(TracePoint::new(k, s, &l));
+        }
+        on_step(&StepInfo {
+            step: k + 1,
+            steps: cfg.steps,
+            sigma: s,
+            loss: l.loss,
+        });
+    }
+    (z, trace)
+}
+
+/// DAPS: annealing over noise levels; at each, the denoised estimate by the probability-flow
+/// ODE, then Langevin steps that stay near it while following the guidance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DapsConfig {
+    /// Annealing levels (sparse 8, incomplete 20).
+    pub levels: usize,
+    /// Langevin steps per level (reference 250).
+    pub inner_steps: usize,
+    /// Heun steps of the ODE from each level to ~0 (reference 50).
+    pub ode_steps: usize,
+    /// Largest level (reference 1).
+    pub sigma_max: Real,
+    /// Smallest level (reference 0.02).
+    pub sigma_min: Real,
+    /// Langevin step eta (reference 1e-4).
+    pub eta: Real,
+    /// Guidance (Adam) learning rate.
+    pub lr: Real,
+}
+
+impl Default for DapsConfig {
+    fn default() -> Self {
+        DapsConfig {
+            levels: 8,
+            inner_steps: 250,
+            ode_steps: 50,
+            sigma_max: 1.0,
+            sigma_min: 0.02,
+            eta: 1e-4,
+            lr: 0.03,
+        }
+    }
+}
+
+/// The probability-flow ODE from `sigma` to (almost) 0 in `steps` Heun steps.
+fn pf_ode(prior: &dyn NoisePredictor, z: &[Real], sigma: Real, steps: usize) -> Vec<Real> {
+    let sig = karras(sigma, 1e-3_f32.min(sigma), steps.max(2), 7.0);
+    let mut x = z.to_vec();
+    for w in sig.windows(2) {
+        let (s, t) = (w[0], w[1]);
+        let e1 = prior.eps_hat(&x, s);
+        let euler: Vec<Real> = x.iter().zip(&e1).map(|(a, e)| a + (t - s) * e).collect();
+        let e2 = prior.eps_hat(&euler, t);
+        x = x
+            .iter()
+            .zip(e1.iter().zip(&e2))
+            .map(|(a, (p, q))| a + (t - s) * 0.5 * (p + q))
+            .collect();
+    }
+    x
+}
+
+/// Run DAPS.
+pub fn daps(
+    prior: &dyn NoisePredictor,
+    guidance: &dyn Guidance,
+    z_enc: &[Real],
+    cfg: &DapsConfig,
+    rng: &mut GglRng,
+    on_step: &mut dyn FnMut(&StepInfo),
+) -> (Vec<Real>, Vec<TracePoint>) {
+    let levels = karras(cfg.sigma_max, cfg.sigma_min, cfg.levels, 7.0);
+    let n = z_enc.len();
+    let mut z: Vec<Real> = z_enc
+        .iter()
+        .zip(noise(n, rng))
+        .map(|(a, e)| a + cfg.sigma_max * e)
+        .collect();
+    let total = cfg.levels * cfg.inner_steps;
+    let mut trace = Vec::new();
+    let mut step = 0;
+    for (k, &s) in levels.iter().enumerate() {
+        let z0_hat = pf_ode(prior, &z, s, cfg.ode_steps);
+        z = z0_hat.clone();
+        let mut adam = Adam::new(n);
+        for _ in 0..cfg.inner_steps {
+            let l = guidance.evaluate(&z, rng);
+            let e = noise(n, rng);
+            for i in 0..n {
+                z[i] += -(cfg.eta / (s * s)) * (z[i] - z0_hat[i]) + (2.0 * cfg.eta).sqrt() * e[i];
+            }
+            adam.step(&mut z, &l.gradient, cfg.lr);
+            if step % 10 == 0 || step + 1 == total {
+                trace.push(TracePoint::new(step, s, &l));
+            }
+            step += 1;
+            on_step(&StepInfo {
+                step,
+                steps: total,
+                sigma: s,
+                loss: l.loss,
+            });
+        }
+        if let Some(&next) = levels.get(k + 1) {
+            for (a, e) in z.iter_mut().zip(noise(n, rng)) {
+                *a += next * e;
+            }
+        }
+    }
+    (z, trace)
+}

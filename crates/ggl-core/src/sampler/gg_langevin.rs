@@ -1,0 +1,102 @@
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::math::Real;
+use crate::rng::GglRng;
+use crate::sampler::{Adam, Guidance, NoisePredictor, SigmaSchedule, StepInfo, TracePoint};
+
+/// How the guidance gradient moves the latent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GuidanceStep {
+    /// Adam, with its state kept across steps (the paper's choice).
+    Adam,
+    /// A plain gradient step `z -= lr * g` (for which the stationary density is known in
+    /// closed form: `p(z) exp(-2 lr L(z) / sigma^2)`).
+    Sgd,
+}
+
+/// GG-Langevin with half-denoising (HDND) and Adam guidance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GgLangevinConfig {
+    /// Steps (sparse 2000, incomplete 5000).
+    pub steps: usize,
+    /// Sigma per step (sparse: constant 0.05; incomplete: cosine 0.2 -> 0.02 over 4000).
+    pub schedule: SigmaSchedule,
+    /// Learning rate beta of the guidance step (sparse 0.03, incomplete 0.05).
+    pub lr: Real,
+    /// Adam or plain gradient.
+    pub guidance_step: GuidanceStep,
+}
+
+impl GgLangevinConfig {
+    /// The paper's settings for sparse scans.
+    pub fn sparse() -> Self {
+        GgLangevinConfig {
+            steps: 2000,
+            schedule: SigmaSchedule::Constant { sigma: 0.05 },
+            lr: 0.03,
+            guidance_step: GuidanceStep::Adam,
+        }
+    }
+
+    /// The paper's settings for incomplete scans.
+    pub fn incomplete() -> Self {
+        GgLangevinConfig {
+            steps: 5000,
+            schedule: SigmaSchedule::incomplete(),
+            lr: 0.05,
+            guidance_step: GuidanceStep::Adam,
+        }
+    }
+}
+
+/// Run GG-Langevin from `z0` (Algorithm 1). Per step: the guidance loss and gradient at `z_k`;
+/// `z~ = z_k + sigma n`; `z_half = z~ - sigma/2 eps_hat(z~, sigma)`; an Adam step from `z_half`
+/// along the guidance gradient only. The last latent is returned as is.
+pub fn gg_langevin(
+    prior: &dyn NoisePredictor,
+    guidance: &dyn Guidance,
+    z0: &[Real],
+    config: &GgLangevinConfig,
+    rng: &mut GglRng,
+    on_step: &mut dyn FnMut(&StepInfo),
+) -> (Vec<Real>, Vec<TracePoint>) {
+    let mut z = z0.to_vec();
+    let mut adam = Adam::new(z.len());
+    let mut trace = Vec::new();
+    for k in 0..config.steps {
+        let l = guidance.evaluate(&z, rng);
+        let sigma = config.schedule.sigma(k);
+        let noisy: Vec<Real> = z
+            .iter()
+            .map(|&v| {
+                v + sigma * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, rng)
+            })
+            .collect();
+        let eps = prior.eps_hat(&noisy, sigma);
+        let mut half: Vec<Real> = noisy
+            .iter()
+            .zip(&eps)
+            .map(|(&x, &e)| x - 0.5 * sigma * e)
+            .collect();
+        match config.guidance_step {
+            GuidanceStep::Adam => adam.step(&mut half, &l.gradient, config.lr),
+            GuidanceStep::Sgd => half
+                .iter_mut()
+                .zip(&l.gradient)
+                .for_each(|(x, g)| *x -= config.lr * g),
+        }
+        z = half;
+        if k % 10 == 0 || k + 1 == config.steps {
+            trace.push(TracePoint::new(k, sigma, &l));
+        }
+        on_step(&StepInfo {
+            step: k + 1,
+            steps: config.steps,
+            sigma,
+            loss: l.loss,
+        });
+    }
+    (z, trace)
+}

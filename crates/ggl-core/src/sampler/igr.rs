@@ -1,0 +1,105 @@
+use rand::Rng;
+use rand::RngExt;
+use rand::seq::index::sample as sample_indices;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+use crate::math::{Point3, Real, Vector3};
+use crate::rng::GglRng;
+use crate::sampler::{Guidance, LatentSdf, LossAndGradient, LossWeights};
+
+/// The geometric guidance of GG-Langevin (IGR): `mean|f(x_i)|` on picked scan points plus
+/// `lambda` times the eikonal term on uniform points and jittered scan points, optionally plus
+/// the Siren term `mu |Omega| alpha / 2 E exp(-alpha |f|)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct IgrConfig {
+    /// Scan points per step (reference 1024; drawn without replacement when there are enough).
+    pub scan_points: usize,
+    /// Uniform points in `[-1, 1]^3` of the eikonal term (reference 500).
+    pub uniform_points: usize,
+    /// Standard deviation of the jitter of the eikonal term's scan points (reference 0.01).
+    pub jitter: Real,
+    /// Weight of the eikonal term (sparse 0.1, incomplete 0.01).
+    pub lambda: Real,
+    /// Weight of the Siren term (0: off).
+    pub mu: Real,
+    /// Sharpness of the Siren term. Default 100.
+    pub alpha: Real,
+}
+
+impl Default for IgrConfig {
+    fn default() -> Self {
+        IgrConfig {
+            scan_points: 1024,
+            uniform_points: 500,
+            jitter: 0.01,
+            lambda: 0.1,
+            mu: 0.0,
+            alpha: 100.0,
+        }
+    }
+}
+
+/// Draw the points of one step and evaluate the loss.
+pub fn igr_step<R: Rng + ?Sized>(
+    model: &dyn LatentSdf,
+    z: &[Real],
+    scan: &[Point3],
+    cfg: &IgrConfig,
+    rng: &mut R,
+) -> LossAndGradient {
+    let n = cfg.scan_points.min(scan.len()).max(1);
+    let idx: Vec<usize> = if scan.len() >= cfg.scan_points {
+        sample_indices(rng, scan.len(), n).into_vec()
+    } else {
+        (0..cfg.scan_points)
+            .map(|_| rng.random_range(0..scan.len()))
+            .collect()
+    };
+    let surface: Vec<Point3> = idx.iter().map(|&i| scan[i]).collect();
+    let jitter = Normal::new(0.0, cfg.jitter.max(1e-12)).expect("finite");
+    let mut eikonal: Vec<Point3> = (0..cfg.uniform_points)
+        .map(|_| {
+            Point3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+        })
+        .collect();
+    let uniform = eikonal.clone();
+    eikonal.extend(
+        surface
+            .iter()
+            .map(|p| p + Vector3::new(jitter.sample(rng), jitter.sample(rng), jitter.sample(rng))),
+    );
+    let weights = LossWeights {
+        lambda: cfg.lambda,
+        mu: cfg.mu,
+        alpha: cfg.alpha,
+    };
+    model.igr_loss(
+        z,
+        &surface,
+        &eikonal,
+        if cfg.mu > 0.0 { &uniform } else { &[] },
+        &weights,
+    )
+}
+
+/// IGR guidance from a scan (unit-sphere frame) through a decoder.
+pub struct IgrGuidance<'a> {
+    /// The decoder.
+    pub model: &'a dyn LatentSdf,
+    /// The scan points.
+    pub scan: &'a [Point3],
+    /// The loss settings.
+    pub config: IgrConfig,
+}
+
+impl Guidance for IgrGuidance<'_> {
+    fn evaluate(&self, z: &[Real], rng: &mut GglRng) -> LossAndGradient {
+        igr_step(self.model, z, self.scan, &self.config, rng)
+    }
+}

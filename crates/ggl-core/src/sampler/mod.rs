@@ -1,0 +1,61 @@
+//! Sampling in the latent space: GG-Langevin (half-denoising Langevin with geometric
+//! guidance through Adam) and the paper's comparison samplers, written against traits so that
+//! other tools can embed them and tests can drive them with analytic stand-ins.
+
+mod adam;
+mod baselines;
+mod gg_langevin;
+mod igr;
+mod model;
+mod schedule;
+
+pub use adam::Adam;
+pub use baselines::{DapsConfig, DpsConfig, MapConfig, daps, dps, map};
+pub use gg_langevin::{GgLangevinConfig, GuidanceStep, gg_langevin};
+pub use igr::{IgrConfig, IgrGuidance, igr_step};
+pub use model::{Guidance, LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
+pub use schedule::{SigmaSchedule, karras};
+
+use serde::Serialize;
+
+use crate::math::Real;
+
+/// What a sampler reports after each step.
+#[derive(Clone, Copy, Debug)]
+pub struct StepInfo {
+    /// Steps done.
+    pub step: usize,
+    /// Steps in all.
+    pub steps: usize,
+    /// The noise level of the step.
+    pub sigma: Real,
+    /// The guidance loss at the step.
+    pub loss: Real,
+}
+
+/// One point of the loss trace (every 10 steps).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TracePoint {
+    /// The step.
+    pub step: usize,
+    /// Its sigma.
+    pub sigma: Real,
+    /// The guidance loss.
+    pub loss: Real,
+    /// Its surface term.
+    pub surface: Real,
+    /// Its eikonal term.
+    pub eikonal: Real,
+}
+
+impl TracePoint {
+    fn new(step: usize, sigma: Real, l: &LossAndGradient) -> Self {
+        TracePoint {
+            step,
+            sigma,
+            loss: l.loss,
+            surface: l.surface,
+            eikonal: l.eikonal,
+        }
+    }
+}

@@ -1,0 +1,63 @@
+use crate::math::{Point3, Real};
+
+/// The prior: the noise prediction of a latent diffusion model, whose score is
+/// `s_sigma(z) = -eps_hat(z, sigma) / sigma`.
+pub trait NoisePredictor {
+    /// Length of a latent vector.
+    fn latent_len(&self) -> usize;
+
+    /// `eps_hat(z, sigma)`.
+    fn eps_hat(&self, z: &[Real], sigma: Real) -> Vec<Real>;
+
+    /// `eps_hat(z, sigma)` and the vector-Jacobian product `v^T d eps_hat / dz` (for DPS,
+    /// which backpropagates the guidance through the denoiser).
+    fn eps_hat_vjp(&self, z: &[Real], sigma: Real, v: &[Real]) -> (Vec<Real>, Vec<Real>);
+}
+
+/// Weights of the geometric loss terms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LossWeights {
+    /// Weight of the eikonal term (lambda).
+    pub lambda: Real,
+    /// Weight of the Siren surface-area term (mu; 0 turns it off).
+    pub mu: Real,
+    /// Sharpness of the Siren term (alpha).
+    pub alpha: Real,
+}
+
+/// The geometric loss at a latent, with its gradient in the latent.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LossAndGradient {
+    /// `mean|f(x_i)| + lambda * eikonal + mu * siren`.
+    pub loss: Real,
+    /// The surface term `mean|f(x_i)|`.
+    pub surface: Real,
+    /// The eikonal term `mean (|grad f| - 1)^2`.
+    pub eikonal: Real,
+    /// `d loss / d z`.
+    pub gradient: Vec<Real>,
+}
+
+/// A decoder that can evaluate the IGR loss and its gradient in the latent.
+pub trait LatentSdf {
+    /// Length of a latent vector.
+    fn latent_len(&self) -> usize;
+
+    /// The loss at `z`: `surface` are scan points, `eikonal` the points of the eikonal term,
+    /// `uniform` the points of the Siren term (used only when `weights.mu > 0`).
+    fn igr_loss(
+        &self,
+        z: &[Real],
+        surface: &[Point3],
+        eikonal: &[Point3],
+        uniform: &[Point3],
+        weights: &LossWeights,
+    ) -> LossAndGradient;
+}
+
+/// Any guidance: a loss on the latent with its gradient (IGR for shapes; a quadratic in the
+/// paper's 1D example).
+pub trait Guidance {
+    /// The loss and its gradient at `z`; `rng` draws whatever the loss samples (scan points).
+    fn evaluate(&self, z: &[Real], rng: &mut crate::rng::GglRng) -> LossAndGradient;
+}
