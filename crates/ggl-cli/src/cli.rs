@@ -24,6 +24,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Simulate a sparse or incomplete range scan of a mesh.
     Scan(ScanArgs),
+    /// Reconstruct a complete surface from a point cloud with GG-Langevin (or a baseline).
+    Reconstruct(ReconstructArgs),
     /// Train the VAE or the latent prior.
     #[command(subcommand)]
     Train(TrainCommand),
@@ -215,4 +217,58 @@ pub struct TrainPriorArgs {
     /// Continue the run in --out from its last checkpoint.
     #[arg(long)]
     pub resume: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ReconstructArgs {
+    /// The point cloud (PLY, OBJ, XYZ, NPY, NPZ), in any frame and scale.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// The mesh to write (PLY or OBJ), in the input's frame.
+    #[arg(long)]
+    pub output: PathBuf,
+    /// constant: the paper's sparse-scan settings; cosine: its incomplete-scan settings
+    /// (5000 steps, sigma 0.2 -> 0.02, lr 0.05, lambda 0.01) unless overridden.
+    #[arg(long, default_value = "constant", value_parser = ["constant", "cosine"])]
+    pub schedule: String,
+    /// gg-langevin, map, dps, daps or encoder.
+    #[arg(long, default_value = "gg-langevin", value_parser = ["gg-langevin", "map", "dps", "daps", "encoder"])]
+    pub sampler: String,
+    /// Sampler steps.
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Sigma of the constant schedule (or the start of the cosine one).
+    #[arg(long)]
+    pub sigma: Option<f32>,
+    /// Learning rate (beta) of the guidance step.
+    #[arg(long)]
+    pub lr: Option<f32>,
+    /// Weight of the eikonal term.
+    #[arg(long)]
+    pub lambda: Option<f32>,
+    /// Weight of the Siren surface-area term.
+    #[arg(long, default_value_t = 0.0)]
+    pub mu: f32,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Independent samples; with more than one, OUTPUT's stem gets `-spread.ply` with each
+    /// vertex's mean distance to the other samples' surfaces, and `-sample<k>` meshes.
+    #[arg(long, default_value_t = 1)]
+    pub samples: usize,
+    /// Marching-cubes resolution.
+    #[arg(long, default_value_t = 256)]
+    pub resolution: usize,
+    /// Model folder with vae/ and prior/ run folders.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// auto, max-norm (the paper's: scale by the largest point norm) or unit-sphere.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "max-norm", "unit-sphere"])]
+    pub frame: String,
+    /// Write a JSON report: settings, seed, loss trace, timings.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write a picture of the input and the reconstruction.
+    #[arg(long)]
+    pub preview: Option<PathBuf>,
 }

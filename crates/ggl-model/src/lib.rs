@@ -12,6 +12,8 @@ pub mod device;
 mod embed;
 mod error;
 mod feed_forward;
+pub mod latent;
+pub mod reconstruct;
 pub mod run;
 pub mod train;
 pub mod vae;

@@ -3,6 +3,7 @@
 mod data_prepare;
 mod data_synth;
 mod eval;
+mod reconstruct;
 mod render;
 mod scan;
 mod train;
@@ -18,6 +19,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Data(DataCommand::Prepare(args)) => data_prepare::run(&args),
         Command::Data(DataCommand::Synth(args)) => data_synth::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Reconstruct(args) => reconstruct::run(&args),
         Command::Scan(args) => scan::run(&args),
         Command::Train(TrainCommand::Vae(args)) => train::vae(&args),
         Command::Train(TrainCommand::Prior(args)) => train::prior(&args),

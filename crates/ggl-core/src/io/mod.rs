@@ -15,7 +15,7 @@ use std::path::Path;
 pub use atomic::{write_atomically, write_bytes_atomically};
 pub use npy::{NpzArray, read_npz_array, write_npz, write_point_cloud_npy};
 pub use obj::write_mesh_obj;
-pub use ply::{PlyEncoding, write_mesh_ply, write_point_cloud_ply};
+pub use ply::{PlyEncoding, write_mesh_ply, write_mesh_ply_with_quality, write_point_cloud_ply};
 pub use xyz::write_point_cloud_xyz;
 
 use crate::error::{Error, Result};

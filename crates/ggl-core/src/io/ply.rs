@@ -195,6 +195,7 @@ fn write_ply_data(
     encoding: PlyEncoding,
     points: &[Point3],
     normals: Option<&[Vector3]>,
+    quality: Option<&[Real]>,
     faces: Option<&[[u32; 3]]>,
 ) -> Result<()> {
     let format = match encoding {
@@ -209,6 +210,9 @@ fn write_ply_data(
     );
     if normals.is_some() {
         header.push_str("property float nx\nproperty float ny\nproperty float nz\n");
+    }
+    if quality.is_some() {
+        header.push_str("property float quality\n");
     }
     if let Some(f) = faces {
         header.push_str(&format!(
@@ -231,6 +235,9 @@ fn write_ply_data(
             let mut row = vec![p.x, p.y, p.z];
             if let Some(n) = normals {
                 row.extend_from_slice(&[n[i].x, n[i].y, n[i].z]);
+            }
+            if let Some(q) = quality {
+                row.push(q[i]);
             }
             if encoding == PlyEncoding::Ascii {
                 let text: Vec<String> = row.iter().map(|v| v.to_string()).collect();
@@ -257,7 +264,34 @@ fn write_ply_data(
 
 /// Write a triangle mesh as PLY.
 pub fn write_mesh_ply(path: &Path, mesh: &TriMesh, encoding: PlyEncoding) -> Result<()> {
-    write_ply_data(path, encoding, &mesh.vertices, None, Some(&mesh.triangles))
+    write_ply_data(
+        path,
+        encoding,
+        &mesh.vertices,
+        None,
+        None,
+        Some(&mesh.triangles),
+    )
+}
+
+/// Write a triangle mesh as PLY with a per-vertex scalar `quality` property (as MeshLab
+/// colours it), binary little endian.
+pub fn write_mesh_ply_with_quality(path: &Path, mesh: &TriMesh, quality: &[Real]) -> Result<()> {
+    if quality.len() != mesh.vertices.len() {
+        return Err(Error::InvalidArgument(format!(
+            "{} quality values for {} vertices",
+            quality.len(),
+            mesh.vertices.len()
+        )));
+    }
+    write_ply_data(
+        path,
+        PlyEncoding::BinaryLittleEndian,
+        &mesh.vertices,
+        None,
+        Some(quality),
+        Some(&mesh.triangles),
+    )
 }
 
 /// Write a point cloud (with its normals, if any) as PLY.
@@ -267,6 +301,7 @@ pub fn write_point_cloud_ply(path: &Path, cloud: &PointCloud, encoding: PlyEncod
         encoding,
         &cloud.points,
         cloud.normals.as_deref(),
+        None,
         None,
     )
 }

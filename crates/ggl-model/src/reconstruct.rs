@@ -1,0 +1,312 @@
+//! Reconstruction of a surface from a point cloud: normalise, encode, sample the latent,
+//! decode and mesh, map back.
+
+use std::path::Path;
+use std::time::Instant;
+
+use burn::tensor::{Device, Tensor, TensorData};
+use ggl_core::marching_cubes::{GridSpec, HierarchicalConfig, MeshingStats, extract_hierarchical};
+use ggl_core::math::{Point3, Real};
+use ggl_core::query::MeshSdf;
+use ggl_core::rng::{derive_seed, seeded};
+use ggl_core::sampler::{
+    DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, IgrGuidance, MapConfig, StepInfo,
+    TracePoint, daps, dps, gg_langevin, map,
+};
+use ggl_core::{Normalization, PointCloud, TriMesh};
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::denoiser::{Denoiser, DenoiserConfig};
+use crate::latent::LatentModel;
+use crate::run::{load_run, module_from_bytes};
+use crate::vae::{LatentSdf, Vae, VaeConfig};
+use crate::{ModelError, Result};
+
+/// The sampler that turns the encoding into the final latent.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "name", rename_all = "kebab-case")]
+pub enum Sampler {
+    /// GG-Langevin (the paper's method).
+    GgLangevin(GgLangevinConfig),
+    /// Adam on the loss plus a latent norm penalty.
+    Map(MapConfig),
+    /// Diffusion posterior sampling.
+    Dps(DpsConfig),
+    /// Decoupled annealed posterior sampling.
+    Daps(DapsConfig),
+    /// The encoder's latent, decoded as is.
+    Encoder,
+}
+
+/// How the input is brought into the unit-sphere frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InputFrame {
+    /// Scale by the largest point norm only (the paper's protocol, for scans already centred
+    /// in their object's frame) when the cloud's box centre is near the origin; otherwise
+    /// centre on the box first.
+    Auto,
+    /// Scale by the largest point norm only.
+    MaxNorm,
+    /// Centre on the bounding box, then scale by the largest distance.
+    UnitSphere,
+}
+
+/// Everything a reconstruction needs besides the model and the cloud.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReconstructConfig {
+    /// The sampler and its settings.
+    pub sampler: Sampler,
+    /// The geometric loss (lambda, mu, point counts).
+    pub igr: IgrConfig,
+    /// Seed of everything random.
+    pub seed: u64,
+    /// Independent samples (each a full run with its own seed).
+    pub samples: usize,
+    /// Marching-cubes resolution over `[-1, 1]^3`.
+    pub resolution: usize,
+    /// Encoder input points drawn from the cloud (the training count).
+    pub encoder_points: usize,
+    /// How the input is normalised.
+    pub frame: InputFrame,
+}
+
+/// Wall time of each stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Loading and normalising.
+    pub prepare_s: f64,
+    /// Encoding.
+    pub encode_s: f64,
+    /// The sampler.
+    pub sample_s: f64,
+    /// Decoding and marching cubes.
+    pub mesh_s: f64,
+    /// Seconds per sampler step.
+    pub per_step_s: f64,
+}
+
+/// One reconstructed sample.
+pub struct Reconstruction {
+    /// The mesh, in the input's frame.
+    pub mesh: TriMesh,
+    /// The loss trace (every 10 steps).
+    pub trace: Vec<TracePoint>,
+    /// What meshing did.
+    pub meshing: MeshingStats,
+    /// Stage timings.
+    pub timings: Timings,
+}
+
+/// Minimum number of input points.
+pub const MIN_POINTS: usize = 100;
+
+/// Load the model folder layout `DIR/vae/` and `DIR/prior/` (run folders).
+pub fn load_model(dir: &Path, device: &Device) -> Result<LatentModel> {
+    let (vae_config, vae) = load_run(&dir.join("vae"), device, |c: &VaeConfig, d| {
+        c.validate()?;
+        Ok(Vae::new(c, d))
+    })?;
+    let (denoiser_config, denoiser) =
+        load_run(&dir.join("prior"), device, |c: &DenoiserConfig, d| {
+            c.validate()?;
+            Ok(Denoiser::new(c, d))
+        })?;
+    check_pair(&vae_config, &denoiser_config, &dir.display().to_string())?;
+    Ok(LatentModel {
+        vae_config,
+        vae,
+        denoiser_config,
+        denoiser,
+        device: device.clone(),
+    })
+}
+
+/// Build the model from config JSON and weights bytes (for a model embedded in a binary).
+pub fn model_from_bytes(
+    vae_config: &str,
+    vae_weights: &[u8],
+    prior_config: &str,
+    prior_weights: &[u8],
+    device: &Device,
+) -> Result<LatentModel> {
+    let bad = |m: serde_json::Error| ModelError::Invalid(format!("embedded config: {m}"));
+    let vc: VaeConfig = serde_json::from_str(vae_config).map_err(bad)?;
+    let dc: DenoiserConfig = serde_json::from_str(prior_config).map_err(bad)?;
+    vc.validate()?;
+    dc.validate()?;
+    check_pair(&vc, &dc, "embedded model")?;
+    let vae = module_from_bytes(Vae::new(&vc, device), vae_weights, "embedded VAE")?;
+    let denoiser = module_from_bytes(Denoiser::new(&dc, device), prior_weights, "embedded prior")?;
+    Ok(LatentModel {
+        vae_config: vc,
+        vae,
+        denoiser_config: dc,
+        denoiser,
+        device: device.clone(),
+    })
+}
+
+fn check_pair(vc: &VaeConfig, dc: &DenoiserConfig, what: &str) -> Result<()> {
+    if vc.tokens != dc.tokens || vc.channels != dc.channels {
+        return Err(ModelError::Invalid(format!(
+            "{what}: the prior's latents ({}x{}) do not match the VAE's ({}x{})",
+            dc.tokens, dc.channels, vc.tokens, vc.channels
+        )));
+    }
+    Ok(())
+}
+
+/// The frame of a cloud: see [`InputFrame`].
+pub fn input_frame(points: &[Point3], frame: InputFrame) -> Result<Normalization> {
+    let none = || ModelError::Invalid("the point cloud is empty or all its points coincide".into());
+    let unit = Normalization::unit_sphere(points).ok_or_else(none)?;
+    let max = Normalization::max_norm(points).ok_or_else(none)?;
+    Ok(match frame {
+        InputFrame::MaxNorm => max,
+        InputFrame::UnitSphere => unit,
+        InputFrame::Auto if unit.center.norm() <= 0.25 * max.scale => max,
+        InputFrame::Auto => unit,
+    })
+}
+
+/// Reconstruct one sample from `cloud` (any frame). `k` numbers the sample (its seed is derived
+/// from the config's seed and `k`).
+pub fn reconstruct(
+    model: &LatentModel,
+    cloud: &PointCloud,
+    config: &ReconstructConfig,
+    k: usize,
+    on_step: &mut dyn FnMut(&StepInfo),
+) -> Result<Reconstruction> {
+    let t0 = Instant::now();
+    if cloud.len() < MIN_POINTS {
+        return Err(ModelError::Invalid(format!(
+            "the point cloud has {} points; at least {MIN_POINTS} are needed",
+            cloud.len()
+        )));
+    }
+    if !(16..=1024).contains(&config.resolution) {
+        return Err(ModelError::Invalid(format!(
+            "resolution {} is outside 16..=1024",
+            config.resolution
+        )));
+    }
+    let frame = input_frame(&cloud.points, config.frame)?;
+    let scan: Vec<Point3> = cloud
+        .points
+        .iter()
+        .map(|p| frame.normalize_point(p))
+        .collect();
+    let mut rng = seeded(derive_seed(config.seed, &format!("reconstruct-sample-{k}")));
+    let mut timings = Timings {
+        prepare_s: t0.elapsed().as_secs_f64(),
+        ..Default::default()
+    };
+
+    // z0: a posterior sample of the encoding, in the prior's space.
+    let t1 = Instant::now();
+    let input: Vec<Point3> = if scan.len() >= config.encoder_points {
+        rand::seq::index::sample(&mut rng, scan.len(), config.encoder_points)
+            .iter()
+            .map(|i| scan[i])
+            .collect()
+    } else {
+        (0..config.encoder_points)
+            .map(|_| scan[rng.random_range(0..scan.len())])
+            .collect()
+    };
+    let post = model
+        .vae
+        .encode_cloud(&model.vae_config, &input, &model.device)?;
+    let n = model.vae_config.latent_len();
+    let noise: Vec<f32> = (0..n).map(|_| StandardNormal.sample(&mut rng)).collect();
+    let z = post.sample(Tensor::<3>::from_data(
+        TensorData::new(noise, model.shape()),
+        &model.device,
+    ));
+    let u0: Vec<Real> = z
+        .into_data()
+        .try_to_vec::<f32>()
+        .expect("f32")
+        .iter()
+        .map(|v| v / model.scale())
+        .collect();
+    timings.encode_s = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    let guidance = IgrGuidance {
+        model,
+        scan: &scan,
+        config: config.igr,
+    };
+    let (u, trace, steps) = match &config.sampler {
+        Sampler::GgLangevin(c) => {
+            let (u, t) = gg_langevin(model, &guidance, &u0, c, &mut rng, on_step);
+            (u, t, c.steps)
+        }
+        Sampler::Map(c) => {
+            let (u, t) = map(&guidance, &u0, c, &mut rng, on_step);
+            (u, t, c.steps)
+        }
+        Sampler::Dps(c) => {
+            let (u, t) = dps(model, &guidance, &u0, c, &mut rng, on_step);
+            (u, t, c.steps)
+        }
+        Sampler::Daps(c) => {
+            let (u, t) = daps(model, &guidance, &u0, c, &mut rng, on_step);
+            (u, t, c.levels * c.inner_steps)
+        }
+        Sampler::Encoder => (u0, Vec::new(), 0),
+    };
+    if u.iter().any(|v| !v.is_finite()) {
+        return Err(ModelError::Invalid(
+            "the sampler diverged (non-finite latent); lower the learning rate".into(),
+        ));
+    }
+    timings.sample_s = t2.elapsed().as_secs_f64();
+    timings.per_step_s = if steps > 0 {
+        timings.sample_s / steps as f64
+    } else {
+        0.0
+    };
+
+    let t3 = Instant::now();
+    let oracle = LatentSdf::new(&model.vae, model.vae_latent(&u));
+    let hier = HierarchicalConfig {
+        band: 2.0,
+        ..Default::default()
+    };
+    let (unit_mesh, meshing) =
+        extract_hierarchical(&GridSpec::cube(config.resolution), &oracle, &hier)?;
+    if unit_mesh.triangles.is_empty() {
+        return Err(ModelError::Invalid(
+            "the decoded field has no zero level set inside [-1, 1]^3".into(),
+        ));
+    }
+    timings.mesh_s = t3.elapsed().as_secs_f64();
+    Ok(Reconstruction {
+        mesh: unit_mesh.denormalized(&frame),
+        trace,
+        meshing,
+        timings,
+    })
+}
+
+/// For each vertex of `mesh`, its mean distance to the surfaces of `others`: where the
+/// samples disagree, the completion is uncertain.
+pub fn vertex_spread(mesh: &TriMesh, others: &[TriMesh]) -> Result<Vec<Real>> {
+    let mut spread = vec![0.0; mesh.vertices.len()];
+    if others.is_empty() {
+        return Ok(spread);
+    }
+    for o in others {
+        let sdf = MeshSdf::new(o)?;
+        for (s, d) in spread.iter_mut().zip(sdf.distances(&mesh.vertices)) {
+            *s += d / others.len() as Real;
+        }
+    }
+    Ok(spread)
+}
