@@ -3,6 +3,7 @@
 mod data_prepare;
 mod data_synth;
 mod eval;
+mod reconstruct;
 mod scan_render;
 mod train;
 

@@ -76,9 +76,7 @@ pub struct ReconstructConfig {
 /// Wall time of each stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Timings {
-    /// Loading and normalising.
-    pub prepare_s: f64,
-    /// Encoding.
+    /// Normalising and encoding.
     pub encode_s: f64,
     /// The sampler.
     pub sample_s: f64,
@@ -172,26 +170,19 @@ pub fn input_frame(points: &[Point3], frame: InputFrame) -> Result<Normalization
     })
 }
 
-/// Reconstruct one sample from `cloud` (any frame). `k` numbers the sample (its seed is derived
-/// from the config's seed and `k`).
-pub fn reconstruct(
+/// The start of a reconstruction: the cloud's frame, the cloud in it, and `u0`, a posterior
+/// sample of its encoding in the prior's space (as [`reconstruct`] draws it for sample `k`),
+/// with the random stream positioned for the sampler.
+pub fn initial_latent(
     model: &LatentModel,
     cloud: &PointCloud,
     config: &ReconstructConfig,
     k: usize,
-    on_step: &mut dyn FnMut(&StepInfo),
-) -> Result<Reconstruction> {
-    let t0 = Instant::now();
+) -> Result<(Normalization, Vec<Point3>, Vec<Real>, ggl_core::rng::GglRng)> {
     if cloud.len() < MIN_POINTS {
         return Err(ModelError::Invalid(format!(
             "the point cloud has {} points; at least {MIN_POINTS} are needed",
             cloud.len()
-        )));
-    }
-    if !(16..=1024).contains(&config.resolution) {
-        return Err(ModelError::Invalid(format!(
-            "resolution {} is outside 16..=1024",
-            config.resolution
         )));
     }
     let frame = input_frame(&cloud.points, config.frame)?;
@@ -201,13 +192,6 @@ pub fn reconstruct(
         .map(|p| frame.normalize_point(p))
         .collect();
     let mut rng = seeded(derive_seed(config.seed, &format!("reconstruct-sample-{k}")));
-    let mut timings = Timings {
-        prepare_s: t0.elapsed().as_secs_f64(),
-        ..Default::default()
-    };
-
-    // z0: a posterior sample of the encoding, in the prior's space.
-    let t1 = Instant::now();
     let input: Vec<Point3> = if scan.len() >= config.encoder_points {
         rand::seq::index::sample(&mut rng, scan.len(), config.encoder_points)
             .iter()
@@ -234,7 +218,30 @@ pub fn reconstruct(
         .iter()
         .map(|v| v / model.scale())
         .collect();
-    timings.encode_s = t1.elapsed().as_secs_f64();
+    Ok((frame, scan, u0, rng))
+}
+
+/// Reconstruct one sample from `cloud` (any frame). `k` numbers the sample (its seed is derived
+/// from the config's seed and `k`).
+pub fn reconstruct(
+    model: &LatentModel,
+    cloud: &PointCloud,
+    config: &ReconstructConfig,
+    k: usize,
+    on_step: &mut dyn FnMut(&StepInfo),
+) -> Result<Reconstruction> {
+    if !(16..=1024).contains(&config.resolution) {
+        return Err(ModelError::Invalid(format!(
+            "resolution {} is outside 16..=1024",
+            config.resolution
+        )));
+    }
+    let t1 = Instant::now();
+    let (frame, scan, u0, mut rng) = initial_latent(model, cloud, config, k)?;
+    let mut timings = Timings {
+        encode_s: t1.elapsed().as_secs_f64(),
+        ..Default::default()
+    };
 
     let t2 = Instant::now();
     let guidance = IgrGuidance {

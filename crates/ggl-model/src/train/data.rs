@@ -185,9 +185,24 @@ pub fn draw_input<R: rand::Rng + ?Sized>(
     pts
 }
 
-/// Farthest-point query tokens of an input cloud, flat.
+/// Farthest-point query tokens of an input cloud, flat. The walk starts at the point farthest
+/// from the centroid, so the queries (and the encoding) do not depend on the points' order.
 pub fn fps_queries(input: &[Point3], tokens: usize) -> Result<Vec<f32>> {
-    let idx = farthest_point_sampling(input, tokens, 0)?;
+    let n = input.len().max(1) as f32;
+    let centroid = input
+        .iter()
+        .fold(Point3::origin().coords, |a, p| a + p.coords)
+        / n;
+    let start = input
+        .iter()
+        .enumerate()
+        .max_by(|a, b| {
+            (a.1.coords - centroid)
+                .norm_squared()
+                .total_cmp(&(b.1.coords - centroid).norm_squared())
+        })
+        .map_or(0, |(i, _)| i);
+    let idx = farthest_point_sampling(input, tokens, start)?;
     let mut q = Vec::with_capacity(tokens * 3);
     for i in idx {
         push(&mut q, &input[i]);

@@ -31,4 +31,45 @@ pub mod testing {
         ));
         vae
     }
+
+    /// Add `delta` to the SDF head's bias (moves the zero level set of an untrained model).
+    pub fn shift_sdf_bias(mut vae: Vae, delta: f32) -> Vae {
+        if let Some(b) = &vae.to_sdf.bias {
+            let shifted = b.val().add_scalar(delta);
+            vae.to_sdf.bias = Some(Param::from_tensor(shifted));
+        }
+        vae
+    }
+
+    /// Turn off the posterior noise of an (untrained) encoder: samples equal the mean.
+    pub fn deterministic_encoder(mut vae: Vae) -> Vae {
+        vae.to_log_var.weight = Param::from_tensor(vae.to_log_var.weight.val().zeros_like());
+        if let Some(b) = &vae.to_log_var.bias {
+            vae.to_log_var.bias = Some(Param::from_tensor(b.val().zeros_like().sub_scalar(30.0)));
+        }
+        vae
+    }
+
+    /// The median of the decoded field of `z` over a grid of the box (to centre a fixture's
+    /// field with [`shift_sdf_bias`]).
+    pub fn field_median(vae: &Vae, z: Tensor<3>) -> f32 {
+        let n = 1000;
+        let grid: Vec<f32> = (0..n)
+            .flat_map(|i| {
+                [
+                    (i % 10) as f32 / 5.0 - 0.9,
+                    ((i / 10) % 10) as f32 / 5.0 - 0.9,
+                    (i / 100) as f32 / 5.0 - 0.9,
+                ]
+            })
+            .collect();
+        let x = Tensor::<3>::from_data(TensorData::new(grid, [1, n, 3]), &z.device());
+        let mut f = vae
+            .sdf(&vae.decode_tokens(z), x)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap_or_default();
+        f.sort_by(|a, b| a.total_cmp(b));
+        f.get(n / 2).copied().unwrap_or(0.0)
+    }
 }

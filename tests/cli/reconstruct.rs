@@ -1,0 +1,249 @@
+use std::path::Path;
+
+use burn::tensor::Device;
+use ggl_core::PointCloud;
+use ggl_core::io::{read_mesh, write_point_cloud};
+use ggl_core::math::{Point3, Vector3};
+use ggl_model::denoiser::{Denoiser, DenoiserConfig};
+use ggl_model::latent::LatentModel;
+use ggl_model::reconstruct::{InputFrame, ReconstructConfig, Sampler, initial_latent};
+use ggl_model::run::save_run;
+use ggl_model::vae::Vae;
+use ggl_model::vae::VaeConfig;
+use ggl_model::vae::testing::{
+    deterministic_encoder, field_median, randomise_sdf_head, shift_sdf_bias,
+};
+
+use crate::{assert_clean_failure, ggl, repo_file, run};
+
+/// A small untrained model folder for `cloud`: its encoder is deterministic and its field,
+/// for the latent that reconstruction starts from (seed 0), has a surface through the middle of
+/// the box. Enough to test the pipeline (frames, samplers, reports), not its quality.
+fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
+    // Burn's random stream is per device and shared by threads: build fixtures in turn.
+    static TURN: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
+    let device = Device::flex();
+    device.seed(11);
+    let vc = VaeConfig {
+        tokens: 16,
+        channels: 4,
+        width: 32,
+        heads: 2,
+        encoder_blocks: 1,
+        decoder_blocks: 1,
+        frequencies: 4,
+        ff_mult: 2,
+    };
+    let dc = DenoiserConfig {
+        tokens: 16,
+        channels: 4,
+        width: 32,
+        heads: 2,
+        blocks: 1,
+        noise_embedding: 16,
+        ..Default::default()
+    };
+    let vae = deterministic_encoder(randomise_sdf_head(Vae::new(&vc, &device), 3));
+    let lm = LatentModel {
+        vae_config: vc.clone(),
+        vae,
+        denoiser_config: dc.clone(),
+        denoiser: Denoiser::new(&dc, &device),
+        device: device.clone(),
+    };
+    let cfg = ReconstructConfig {
+        sampler: Sampler::Encoder,
+        igr: Default::default(),
+        seed: 0,
+        samples: 1,
+        resolution: 24,
+        encoder_points: 2048,
+        frame: InputFrame::Auto,
+    };
+    let (_, _, u0, _) = initial_latent(
+        &lm,
+        &ggl_core::io::read_point_cloud(cloud).unwrap(),
+        &cfg,
+        0,
+    )
+    .unwrap();
+    let median = field_median(&lm.vae, lm.vae_latent(&u0));
+    save_run(&dir.join("vae"), &vc, &shift_sdf_bias(lm.vae, -median)).unwrap();
+    let dc = DenoiserConfig {
+        tokens: prior_tokens,
+        ..dc
+    };
+    save_run(&dir.join("prior"), &dc, &Denoiser::new(&dc, &device)).unwrap();
+}
+
+fn shifted_scan(dir: &Path) -> std::path::PathBuf {
+    let scan = dir.join("scan.ply");
+    let (out, _, stderr) = run(ggl()
+        .args(["scan", "--mode", "sparse", "--input"])
+        .arg(repo_file("assets/meshes/torus.ply"))
+        .arg("--out")
+        .arg(&scan));
+    assert!(out.status.success(), "{stderr}");
+    // Move it far from the origin: the output must come back in this frame. Keep as many
+    // points as the encoder takes, so that every sample encodes the same set (the fixture's
+    // field has a surface for that latent only).
+    let mut c = ggl_core::io::read_point_cloud(&scan).unwrap();
+    c.points.truncate(2048);
+    for p in &mut c.points {
+        *p += Vector3::new(5.0, 0.0, 0.0);
+    }
+    write_point_cloud(&scan, &c).unwrap();
+    scan
+}
+
+fn reconstruct(
+    input: &Path,
+    output: &Path,
+    model: &Path,
+    extra: &[&str],
+) -> (std::process::Output, String, String) {
+    run(ggl()
+        .args([
+            "reconstruct",
+            "--steps",
+            "4",
+            "--resolution",
+            "24",
+            "--input",
+        ])
+        .arg(input)
+        .arg("--output")
+        .arg(output)
+        .arg("--model")
+        .arg(model)
+        .args(extra))
+}
+
+#[test]
+fn reconstruct_writes_mesh_report_preview_and_spread() {
+    let dir = tempfile::tempdir().unwrap();
+    let scan = shifted_scan(dir.path());
+    model(&dir.path().join("model"), 16, &scan);
+    let out_mesh = dir.path().join("rec.ply");
+    let json = dir.path().join("rec.json");
+    let png = dir.path().join("rec.png");
+    let (out, stdout, stderr) = reconstruct(
+        &scan,
+        &out_mesh,
+        &dir.path().join("model"),
+        // A tiny sigma and no guidance keep the latent at the fixture's (an untrained model's
+        // field is too sensitive to its latent to keep a surface otherwise).
+        &[
+            "--samples",
+            "2",
+            "--json",
+            json.to_str().unwrap(),
+            "--preview",
+            png.to_str().unwrap(),
+            "--sigma",
+            "0.0001",
+            "--lr",
+            "0",
+        ],
+    );
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("s/step"), "{stdout}");
+    let mesh = read_mesh(&out_mesh).unwrap();
+    let cx = mesh.vertices.iter().map(|v| v.x).sum::<f32>() / mesh.vertices.len() as f32;
+    assert!(
+        (cx - 5.0).abs() < 1.5,
+        "mesh not mapped back to the input frame (mean x {cx})"
+    );
+    assert!(
+        png.exists()
+            && dir.path().join("rec-spread.ply").exists()
+            && dir.path().join("rec-sample1.ply").exists()
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(r["seed"], 0);
+    assert_eq!(r["settings"]["sampler"]["name"], "gg-langevin");
+    assert_eq!(r["settings"]["sampler"]["schedule"]["kind"], "constant");
+    assert_eq!(r["settings"]["sampler"]["steps"], 4);
+    assert_eq!(
+        r["settings"]["igr"]["lambda"].as_f64().unwrap() as f32,
+        0.1f32
+    );
+    assert_eq!(r["samples"].as_array().unwrap().len(), 2);
+    assert!(r["samples"][0]["loss_trace"].as_array().unwrap().len() >= 1);
+    assert!(r["samples"][0]["timings"]["per_step_s"].as_f64().unwrap() > 0.0);
+    // Same seed, same output.
+    let again = dir.path().join("again.ply");
+    let (out, _, stderr) = reconstruct(
+        &scan,
+        &again,
+        &dir.path().join("model"),
+        &["--sigma", "0.0001", "--lr", "0"],
+    );
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(
+        std::fs::read(&again).unwrap(),
+        std::fs::read(&out_mesh).unwrap()
+    );
+    // Every sampler runs. Those that move the latent may leave this untrained field without a
+    // surface: then they must say so cleanly.
+    for s in ["map", "dps", "daps", "encoder"] {
+        let o = dir.path().join(format!("{s}.ply"));
+        let (out, _, stderr) = reconstruct(&scan, &o, &dir.path().join("model"), &["--sampler", s]);
+        if s != "encoder" && !out.status.success() {
+            assert_clean_failure(&out, &stderr, "no zero level set");
+            assert!(!o.exists());
+        } else {
+            assert!(out.status.success(), "{s}: {stderr}");
+            assert!(!read_mesh(&o).unwrap().triangles.is_empty());
+        }
+    }
+}
+
+#[test]
+fn reconstruct_rejects_bad_clouds_and_models_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("model");
+    let scan = shifted_scan(dir.path());
+    model(&m, 16, &scan);
+    let out_mesh = dir.path().join("rec.ply");
+    let few = dir.path().join("few.xyz");
+    let pts: String = (0..50)
+        .map(|i| format!("{} {} 0\n", i as f32 * 0.01, (i as f32).sin()))
+        .collect();
+    std::fs::write(&few, pts).unwrap();
+    let (out, _, stderr) = reconstruct(&few, &out_mesh, &m, &[]);
+    assert_clean_failure(&out, &stderr, "at least 100");
+    let nan = dir.path().join("nan.xyz");
+    std::fs::write(&nan, "0 0 0\nnan 1 2\n").unwrap();
+    let (out, _, stderr) = reconstruct(&nan, &out_mesh, &m, &[]);
+    assert_clean_failure(&out, &stderr, "non-finite");
+    let empty = dir.path().join("empty.xyz");
+    std::fs::write(&empty, "").unwrap();
+    let (out, _, stderr) = reconstruct(&empty, &out_mesh, &m, &[]);
+    assert_clean_failure(&out, &stderr, "empty.xyz");
+    let cloud = dir.path().join("ok.npy");
+    let pts: Vec<Point3> = (0..500)
+        .map(|i| {
+            Point3::new(
+                (i as f32 * 0.1).sin(),
+                (i as f32 * 0.37).cos(),
+                (i as f32 * 0.05).sin(),
+            )
+        })
+        .collect();
+    write_point_cloud(&cloud, &PointCloud::new(pts, None).unwrap()).unwrap();
+    let bad = dir.path().join("bad_model");
+    model(&bad, 8, &scan);
+    let (out, _, stderr) = reconstruct(&cloud, &out_mesh, &bad, &[]);
+    assert_clean_failure(&out, &stderr, "do not match the VAE's");
+    let (out, _, stderr) = reconstruct(&cloud, &out_mesh, &dir.path().join("nothing"), &[]);
+    assert_clean_failure(&out, &stderr, "not a model folder");
+    let (out, _, stderr) = run(ggl()
+        .args(["reconstruct", "--input"])
+        .arg(&cloud)
+        .arg("--output")
+        .arg(&out_mesh));
+    assert_clean_failure(&out, &stderr, "--model");
+    assert!(!out_mesh.exists());
+}
