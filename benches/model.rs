@@ -10,9 +10,13 @@ use mimalloc::MiMalloc;
 static GLOBAL: MiMalloc = MiMalloc;
 use burn::tensor::{Device, Tensor, TensorData};
 use criterion::{Criterion, criterion_group, criterion_main};
+use ggl_core::math::Point3;
 use ggl_core::rng::seeded;
+use ggl_core::sampler::{GgLangevinConfig, IgrConfig, IgrGuidance, gg_langevin};
 use ggl_model::denoiser::{Denoiser, DenoiserConfig};
-use ggl_model::vae::{Vae, VaeConfig, testing::randomise_sdf_head};
+use ggl_model::latent::LatentModel;
+use ggl_model::vae::testing::randomise_sdf_head;
+use ggl_model::vae::{Vae, VaeConfig};
 use rand::RngExt;
 
 fn uniform(n: usize, seed: u64) -> Vec<f32> {
@@ -109,6 +113,34 @@ fn bench(c: &mut Criterion) {
             let grads = GradientsParams::from_grads(loss.backward(), &den);
             den = optim.step(1e-4, den.clone(), grads);
         })
+    });
+
+    // One whole GG-Langevin step through the sampler traits: scan points and eikonal points
+    // drawn, IGR loss and gradient, noise, half-denoising, Adam.
+    let lm = LatentModel {
+        vae_config: vc.clone(),
+        vae: randomise_sdf_head(Vae::new(&vc, &ad), 1),
+        denoiser_config: dc.clone(),
+        denoiser: Denoiser::new(&dc, &ad),
+        device: ad.clone(),
+    };
+    let scan: Vec<Point3> = uniform(4000 * 3, 11)
+        .chunks(3)
+        .map(|c| Point3::new(c[0], c[1], c[2]) * 0.8)
+        .collect();
+    let guidance = IgrGuidance {
+        model: &lm,
+        scan: &scan,
+        config: IgrConfig::default(),
+    };
+    let one_step = GgLangevinConfig {
+        steps: 1,
+        ..GgLangevinConfig::sparse()
+    };
+    let u0 = uniform(vc.latent_len(), 12);
+    let mut rng = seeded(13);
+    g.bench_function("gg_langevin_step", |b| {
+        b.iter(|| gg_langevin(&lm, &guidance, &u0, &one_step, &mut rng, &mut |_| {}))
     });
     g.finish();
 }
