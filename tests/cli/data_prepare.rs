@@ -74,9 +74,10 @@ fn prepare_writes_one_sample_per_mesh_and_skips_bad_ones() {
     // Same seed, same bytes.
     let again = dir.path().join("again");
     prepare(&meshes, &again);
-    assert_eq!(
-        std::fs::read(out.join("torus.npz")).unwrap(),
-        std::fs::read(again.join("torus.npz")).unwrap()
+    assert!(
+        std::fs::read(out.join("torus.npz")).unwrap()
+            == std::fs::read(again.join("torus.npz")).unwrap(),
+        "same seed, different bytes"
     );
 }
 

@@ -43,9 +43,9 @@ fn synth_writes_meshes_and_an_index_and_is_deterministic() {
     let b = dir.path().join("b");
     synth(&b, &["--seed", "7"]);
     let f = "chair/chair-train-s7-00001.ply";
-    assert_eq!(
-        std::fs::read(a.join(f)).unwrap(),
-        std::fs::read(b.join(f)).unwrap()
+    assert!(
+        std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+        "same seed, different bytes"
     );
 }
 

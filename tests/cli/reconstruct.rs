@@ -181,9 +181,9 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
         &["--sigma", "0.0001", "--lr", "0"],
     );
     assert!(out.status.success(), "{stderr}");
-    assert_eq!(
-        std::fs::read(&again).unwrap(),
-        std::fs::read(&out_mesh).unwrap()
+    assert!(
+        std::fs::read(&again).unwrap() == std::fs::read(&out_mesh).unwrap(),
+        "same seed, different bytes"
     );
     // Every sampler runs. Those that move the latent may leave this untrained field without a
     // surface: then they must say so cleanly.

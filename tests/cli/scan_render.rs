@@ -30,9 +30,9 @@ fn scan_writes_points_and_a_record_of_what_was_drawn() {
         .arg(&mesh)
         .arg("--out")
         .arg(&again));
-    assert_eq!(
-        std::fs::read(&again).unwrap(),
-        std::fs::read(dir.path().join("incomplete.ply")).unwrap()
+    assert!(
+        std::fs::read(&again).unwrap() == std::fs::read(dir.path().join("incomplete.ply")).unwrap(),
+        "same seed, different bytes"
     );
 }
 

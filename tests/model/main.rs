@@ -4,4 +4,5 @@ mod common;
 mod gradients;
 mod init_and_persistence;
 mod overfit;
+mod toy;
 mod training;

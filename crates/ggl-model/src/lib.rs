@@ -15,6 +15,7 @@ mod feed_forward;
 pub mod latent;
 pub mod reconstruct;
 pub mod run;
+pub mod toy;
 pub mod train;
 pub mod vae;
 

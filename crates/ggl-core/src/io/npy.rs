@@ -165,8 +165,11 @@ pub fn write_npz(path: &Path, arrays: &[NpzArray<'_>]) -> Result<()> {
     write_atomically(path, |w| {
         let mut npz = NpzWriter::new(std::io::Cursor::new(Vec::new()));
         for a in arrays {
+            // A fixed timestamp (1980-01-01): the same arrays give the same bytes.
+            let options =
+                zip::write::FileOptions::default().last_modified_time(zip::DateTime::default());
             let mut writer = npz
-                .array::<f32>(a.name, Default::default())?
+                .array::<f32>(a.name, options)?
                 .default_dtype()
                 .shape(&a.shape)
                 .begin_nd()?;
