@@ -7,12 +7,7 @@
 
 use ggl_core::math::Real;
 use ggl_core::render::Image;
-use ggl_core::rng::seeded;
-use ggl_core::sampler::{GgLangevinConfig, GuidanceStep, SigmaSchedule, gg_langevin};
-use ggl_model::toy::{
-    Mixture, MlpPrior, Quadratic, RANGE, bin_masses, histogram, total_variation, train,
-};
-use rand_distr::{Distribution, StandardNormal};
+use ggl_model::toy::{Mixture, MlpPrior, RANGE, ToyRun, compare, train};
 
 fn panel(img: &mut Image, x0: usize, hist: &[f64], mass: &[f64], w: usize, h: usize) {
     let peak = hist
@@ -52,49 +47,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "trained the MLP denoiser in {:.1} s",
         started.elapsed().as_secs_f64()
     );
-    let (chains, steps, lr, mu) = (20_000usize, 3000usize, 0.003 as Real, 0.9 as Real);
-    let mut rng = seeded(1);
-    let z0: Vec<Real> = (0..chains)
-        .map(|_| 1.5 * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, &mut rng))
-        .collect();
-    let config = |lr| GgLangevinConfig {
-        steps,
-        schedule: SigmaSchedule::Constant { sigma },
-        lr,
-        guidance_step: GuidanceStep::Sgd,
+    let run = ToyRun {
+        chains: 20_000,
+        steps: 3000,
+        sigma,
+        lr: 0.003,
+        mu: 0.9,
+        seed: 1,
     };
-    let (plain, _) = gg_langevin(
-        &prior,
-        &Quadratic(mu),
-        &z0,
-        &config(0.0),
-        &mut rng,
-        &mut |_| {},
-    );
-    let (guided, _) = gg_langevin(
-        &prior,
-        &Quadratic(mu),
-        &z0,
-        &config(lr),
-        &mut rng,
-        &mut |_| {},
-    );
-    let k = 2.0 * lr as f64 / (sigma as f64).powi(2);
-    let p_mass = bin_masses(&|x| mix.density(x));
-    let q_mass = bin_masses(&|x| mix.density(x) * (-k * (x - mu as f64).powi(2)).exp());
-    let (hp, hg) = (histogram(&plain), histogram(&guided));
+    let c = compare(&prior, &mix, &run);
     println!(
-        "half-denoising Langevin vs p(z):          TV {:.4}",
-        total_variation(&hp, &p_mass)
+        "half-denoising Langevin vs p(z):            TV {:.4}",
+        c.tv_plain
     );
     println!(
         "GG-Langevin vs p(z) exp(-2 lr L / sigma^2): TV {:.4}",
-        total_variation(&hg, &q_mass)
+        c.tv_guided
     );
     let (w, h) = (RANGE.2 * 6, 240);
     let mut img = Image::filled(2 * w + 20, h, [255, 255, 255]);
-    panel(&mut img, 0, &hp, &p_mass, w, h);
-    panel(&mut img, w + 20, &hg, &q_mass, w, h);
+    panel(&mut img, 0, &c.plain, &c.prior_mass, w, h);
+    panel(&mut img, w + 20, &c.guided, &c.product_mass, w, h);
     img.write_png(std::path::Path::new(&out))?;
     println!("wrote {out} (left: prior; right: guided; bars: samples, red: target density)");
     Ok(())

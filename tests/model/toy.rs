@@ -1,8 +1,4 @@
-use ggl_core::math::Real;
-use ggl_core::rng::seeded;
-use ggl_core::sampler::{GgLangevinConfig, GuidanceStep, SigmaSchedule, gg_langevin};
-use ggl_model::toy::{Mixture, MlpPrior, Quadratic, bin_masses, histogram, total_variation, train};
-use rand_distr::{Distribution, StandardNormal};
+use ggl_model::toy::{Mixture, MlpPrior, ToyRun, compare, train};
 
 #[test]
 fn a_learned_mlp_prior_samples_the_mixture_and_the_guided_product() {
@@ -13,45 +9,23 @@ fn a_learned_mlp_prior_samples_the_mixture_and_the_guided_product() {
     let prior = MlpPrior {
         mlp: train(&mix, 2000, 2048, 64, (0.15, 0.15), 0),
     };
-    let (chains, steps, sigma, lr, mu) = (
-        10_000usize,
-        2000usize,
-        0.15 as Real,
-        0.003 as Real,
-        0.9 as Real,
-    );
-    let mut rng = seeded(1);
-    let z0: Vec<Real> = (0..chains)
-        .map(|_| 1.5 * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, &mut rng))
-        .collect();
-    let config = |lr| GgLangevinConfig {
-        steps,
-        schedule: SigmaSchedule::Constant { sigma },
-        lr,
-        guidance_step: GuidanceStep::Sgd,
+    let run = ToyRun {
+        chains: 10_000,
+        steps: 2000,
+        sigma: 0.15,
+        lr: 0.003,
+        mu: 0.9,
+        seed: 1,
     };
-    let (plain, _) = gg_langevin(
-        &prior,
-        &Quadratic(mu),
-        &z0,
-        &config(0.0),
-        &mut rng,
-        &mut |_| {},
+    let c = compare(&prior, &mix, &run);
+    eprintln!(
+        "learned prior: TV {:.4} (plain), {:.4} (guided)",
+        c.tv_plain, c.tv_guided
     );
-    let (guided, _) = gg_langevin(
-        &prior,
-        &Quadratic(mu),
-        &z0,
-        &config(lr),
-        &mut rng,
-        &mut |_| {},
+    assert!(
+        c.tv_plain < 0.05 && c.tv_guided < 0.05,
+        "TV {} {}",
+        c.tv_plain,
+        c.tv_guided
     );
-    let k = 2.0 * lr as f64 / (sigma as f64).powi(2);
-    let tv_p = total_variation(&histogram(&plain), &bin_masses(&|x| mix.density(x)));
-    let tv_q = total_variation(
-        &histogram(&guided),
-        &bin_masses(&|x| mix.density(x) * (-k * (x - mu as f64).powi(2)).exp()),
-    );
-    eprintln!("learned prior: TV {tv_p:.4} (plain), {tv_q:.4} (guided)");
-    assert!(tv_p < 0.05 && tv_q < 0.05, "TV {tv_p} {tv_q}");
 }

@@ -9,7 +9,10 @@ use burn::tensor::activation::silu;
 use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::math::Real;
 use ggl_core::rng::{GglRng, seeded};
-use ggl_core::sampler::{Guidance, LossAndGradient, NoisePredictor};
+use ggl_core::sampler::{
+    GgLangevinConfig, Guidance, GuidanceStep, LossAndGradient, NoisePredictor, SigmaSchedule,
+    gg_langevin,
+};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -207,4 +210,88 @@ pub fn total_variation(hist: &[f64], mass: &[f64]) -> f64 {
         .zip(mass)
         .map(|(a, b)| (a - b).abs())
         .sum::<f64>()
+}
+
+/// The outcome of [`compare`]: histograms, target bin masses and their total variations.
+pub struct Comparison {
+    /// Histogram of plain half-denoising Langevin.
+    pub plain: Vec<f64>,
+    /// Histogram of GG-Langevin with the quadratic guidance.
+    pub guided: Vec<f64>,
+    /// Bin masses of p(z).
+    pub prior_mass: Vec<f64>,
+    /// Bin masses of p(z) exp(-2 lr (z - mu)^2 / sigma^2).
+    pub product_mass: Vec<f64>,
+    /// TV(plain, p).
+    pub tv_plain: f64,
+    /// TV(guided, product).
+    pub tv_guided: f64,
+}
+
+/// The sampling runs of the example.
+#[derive(Clone, Copy, Debug)]
+pub struct ToyRun {
+    /// Independent chains (one coordinate of the latent each).
+    pub chains: usize,
+    /// Steps per chain.
+    pub steps: usize,
+    /// The constant noise level.
+    pub sigma: Real,
+    /// The plain gradient step of the guidance.
+    pub lr: Real,
+    /// The guidance's centre: `L(z) = (z - mu)^2`.
+    pub mu: Real,
+    /// Seed of the starting points and the noise.
+    pub seed: u64,
+}
+
+/// Run the chains from `1.5 N(0, 1)` without guidance and with the guidance under a plain
+/// gradient step, and compare the histograms with the closed-form targets.
+pub fn compare(prior: &dyn NoisePredictor, mix: &Mixture, run: &ToyRun) -> Comparison {
+    let ToyRun {
+        chains,
+        steps,
+        sigma,
+        lr,
+        mu,
+        seed,
+    } = *run;
+    let mut rng = seeded(seed);
+    let z0: Vec<Real> = (0..chains)
+        .map(|_| 1.5 * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, &mut rng))
+        .collect();
+    let config = |lr| GgLangevinConfig {
+        steps,
+        schedule: SigmaSchedule::Constant { sigma },
+        lr,
+        guidance_step: GuidanceStep::Sgd,
+    };
+    let (plain, _) = gg_langevin(
+        prior,
+        &Quadratic(mu),
+        &z0,
+        &config(0.0),
+        &mut rng,
+        &mut |_| {},
+    );
+    let (guided, _) = gg_langevin(
+        prior,
+        &Quadratic(mu),
+        &z0,
+        &config(lr),
+        &mut rng,
+        &mut |_| {},
+    );
+    let k = 2.0 * lr as f64 / (sigma as f64).powi(2);
+    let prior_mass = bin_masses(&|x| mix.density(x));
+    let product_mass = bin_masses(&|x| mix.density(x) * (-k * (x - mu as f64).powi(2)).exp());
+    let (plain, guided) = (histogram(&plain), histogram(&guided));
+    Comparison {
+        tv_plain: total_variation(&plain, &prior_mass),
+        tv_guided: total_variation(&guided, &product_mass),
+        plain,
+        guided,
+        prior_mass,
+        product_mass,
+    }
 }
