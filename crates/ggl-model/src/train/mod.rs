@@ -4,6 +4,7 @@ pub mod checkpoint;
 pub mod data;
 pub mod log;
 mod prior;
+mod session;
 mod vae;
 
 pub use prior::{TrainPriorConfig, train_prior};

@@ -1,9 +1,8 @@
 //! Training the latent denoiser: `ggl train prior`.
 
 use std::path::Path;
-use std::time::Instant;
 
-use burn::optim::{AdamWConfig, GradientsParams};
+use burn::optim::AdamWConfig;
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use ggl_core::rng::{derive_seed, seeded};
 use rand::RngExt;
@@ -11,12 +10,9 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::denoiser::{Denoiser, DenoiserConfig};
-use crate::run::{
-    load_run, module_from_bytes, module_to_bytes, read_config, save_run, write_config,
-};
-use crate::train::checkpoint::{self, CheckpointState};
+use crate::run::{load_run, write_config};
 use crate::train::data::{BatchConfig, ShapeSet, draw_input, fps_queries};
-use crate::train::log::LossLog;
+use crate::train::session::{LoopSettings, open_run, run_steps};
 use crate::train::{StepReport, TrainSummary};
 use crate::vae::{Vae, VaeConfig};
 use crate::{ModelError, Result};
@@ -127,23 +123,9 @@ pub fn train_prior(
         Ok(Vae::new(c, d))
     })?;
     let set = ShapeSet::load(data)?;
-    let (mut dc, tc, ckpt) = if resume {
-        let ckpt = checkpoint::load(out)?.ok_or_else(|| {
-            ModelError::Invalid(format!("{}: no checkpoint to resume from", out.display()))
-        })?;
-        let dc: DenoiserConfig = read_config(&out.join("config.json"))?;
-        let mut tc: TrainPriorConfig = read_config(&out.join("train.json"))?;
-        tc.steps = train.steps;
-        (dc, tc, Some(ckpt))
-    } else {
-        if checkpoint::load(out)?.is_some() {
-            return Err(ModelError::Invalid(format!(
-                "{}: already holds a training run; pass --resume to continue it or choose another folder",
-                out.display()
-            )));
-        }
-        (denoiser_config.clone(), train.clone(), None)
-    };
+    let (mut dc, tc, ckpt) = open_run(out, resume, denoiser_config, train, |t, new| {
+        t.steps = new.steps
+    })?;
     if dc.tokens != vc.tokens || dc.channels != vc.channels {
         return Err(ModelError::Invalid(format!(
             "the denoiser's latent shape {}x{} differs from the VAE's {}x{}",
@@ -181,102 +163,49 @@ pub fn train_prior(
     write_config(&out.join("train.json"), &tc)?;
 
     device.seed(tc.seed);
-    let mut model = Denoiser::new(&dc, device);
-    let mut optim = AdamWConfig::new().with_weight_decay(tc.weight_decay).init();
-    let (mut step, mut seconds) = (0, 0.0);
-    let mut log = LossLog::new(&COLUMNS);
-    if let Some(c) = ckpt {
-        model = module_from_bytes(model, &c.model, "checkpoint")?;
-        optim = optim
-            .from_bytes(burn::tensor::Bytes::from_bytes_vec(c.optimizer))
-            .map_err(|e| ModelError::Weights {
-                what: "optimizer checkpoint".into(),
-                message: e.to_string(),
-            })?;
-        step = c.state.step;
-        seconds = c.state.seconds;
-        log = LossLog::read(&out.join("loss.csv"), &COLUMNS, step)?;
-    }
-    let save = |model: &Denoiser,
-                optim: &burn::optim::ModuleOptimizer,
-                step: usize,
-                seconds: f64,
-                log: &LossLog|
-     -> Result<()> {
-        let opt = optim
-            .into_bytes()
-            .map_err(|e| ModelError::Invalid(format!("cannot serialise the optimizer: {e}")))?;
-        checkpoint::save(
-            out,
-            &CheckpointState { step, seconds },
-            &module_to_bytes(model)?,
-            &opt,
-        )?;
-        save_run(out, &dc, model)?;
-        log.write(out, "denoiser training loss")
+    let model = Denoiser::new(&dc, device);
+    let optim = AdamWConfig::new().with_weight_decay(tc.weight_decay).init();
+    let settings = LoopSettings {
+        out,
+        config: &dc,
+        title: "denoiser training loss",
+        columns: &COLUMNS,
+        steps: tc.steps,
+        lr: tc.lr,
+        checkpoint_seconds: tc.checkpoint_seconds,
     };
     let (b, m, c) = (tc.batch, dc.tokens, dc.channels);
-    let session = Instant::now();
-    let mut last_save = Instant::now();
-    let start_step = step;
-    while step < tc.steps {
-        let t0 = Instant::now();
-        let mut rng = seeded(derive_seed(tc.seed, &format!("prior-step-{step}")));
-        device.seed(derive_seed(tc.seed, &format!("prior-dropout-{step}")));
-        let (z, classes) = latents(&vae, &vc, &set, b, tc.input_points, &mut rng, &plain)?;
-        let z: Vec<f32> = z.iter().map(|v| v / dc.latent_scale).collect();
-        let eps: Vec<f32> = (0..b * m * c)
-            .map(|_| StandardNormal.sample(&mut rng))
-            .collect();
-        let sigma: Vec<f32> = (0..b)
-            .map(|_| {
-                let n: f32 = StandardNormal.sample(&mut rng);
-                (tc.log_sigma_mean + tc.log_sigma_std * n).exp()
-            })
-            .collect();
-        let z = Tensor::<3>::from_data(TensorData::new(z, [b, m, c]), device);
-        let eps = Tensor::<3>::from_data(TensorData::new(eps, [b, m, c]), device);
-        let sig = Tensor::<1>::from_data(TensorData::new(sigma, [b]), device);
-        let col = |t: Tensor<1>| t.unsqueeze_dim::<2>(1).unsqueeze_dim::<3>(2);
-        let noisy = z + eps.clone() * col(sig.clone());
-        let class = (dc.classes > 0)
-            .then(|| Tensor::<1, Int>::from_data(TensorData::new(classes, [b]), device));
-        let eps_hat = model.eps_hat(noisy, sig.clone(), class);
-        let weight = col(sig.powi_scalar(2).add_scalar(1.0));
-        let loss = ((eps_hat - eps).powi_scalar(2) * weight).mean();
-        let grads = GradientsParams::from_grads(loss.backward(), &model);
-        let total = loss
-            .into_data()
-            .try_to_vec::<f32>()
-            .map(|v| v[0] as f64)
-            .unwrap_or(f64::NAN);
-        model = optim.step(tc.lr, model, grads);
-        step += 1;
-        let dt = t0.elapsed().as_secs_f64();
-        seconds += dt;
-        log.push(step, vec![total, dt]);
-        if !total.is_finite() {
-            return Err(ModelError::Invalid(format!(
-                "loss became {total} at step {step}; lower the learning rate"
-            )));
-        }
-        on_step(&StepReport {
-            step,
-            steps: tc.steps,
-            loss: total,
-            parts: Vec::new(),
-            steps_per_second: (step - start_step) as f64
-                / session.elapsed().as_secs_f64().max(1e-9),
-        });
-        if last_save.elapsed().as_secs_f64() >= tc.checkpoint_seconds {
-            save(&model, &optim, step, seconds, &log)?;
-            last_save = Instant::now();
-        }
-    }
-    save(&model, &optim, step, seconds, &log)?;
-    Ok(TrainSummary {
-        steps: step,
-        seconds,
-        final_loss: log.rows.last().map(|r| r.1[0]).unwrap_or(f64::NAN),
-    })
+    run_steps(
+        &settings,
+        model,
+        optim,
+        ckpt,
+        |model, step| {
+            let mut rng = seeded(derive_seed(tc.seed, &format!("prior-step-{step}")));
+            device.seed(derive_seed(tc.seed, &format!("prior-dropout-{step}")));
+            let (z, classes) = latents(&vae, &vc, &set, b, tc.input_points, &mut rng, &plain)?;
+            let z: Vec<f32> = z.iter().map(|v| v / dc.latent_scale).collect();
+            let eps: Vec<f32> = (0..b * m * c)
+                .map(|_| StandardNormal.sample(&mut rng))
+                .collect();
+            let sigma: Vec<f32> = (0..b)
+                .map(|_| {
+                    let n: f32 = StandardNormal.sample(&mut rng);
+                    (tc.log_sigma_mean + tc.log_sigma_std * n).exp()
+                })
+                .collect();
+            let z = Tensor::<3>::from_data(TensorData::new(z, [b, m, c]), device);
+            let eps = Tensor::<3>::from_data(TensorData::new(eps, [b, m, c]), device);
+            let sig = Tensor::<1>::from_data(TensorData::new(sigma, [b]), device);
+            let col = |t: Tensor<1>| t.unsqueeze_dim::<2>(1).unsqueeze_dim::<3>(2);
+            let noisy = z + eps.clone() * col(sig.clone());
+            let class = (dc.classes > 0)
+                .then(|| Tensor::<1, Int>::from_data(TensorData::new(classes, [b]), device));
+            let eps_hat = model.eps_hat(noisy, sig.clone(), class);
+            let weight = col(sig.powi_scalar(2).add_scalar(1.0));
+            let loss = ((eps_hat - eps).powi_scalar(2) * weight).mean();
+            Ok((loss, Vec::new()))
+        },
+        on_step,
+    )
 }

@@ -1,19 +1,17 @@
 //! Training the VAE: `ggl train vae`.
 
 use std::path::Path;
-use std::time::Instant;
 
-use burn::optim::{AdamWConfig, GradientsParams};
+use burn::optim::AdamWConfig;
 use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::rng::{derive_seed, seeded};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::run::{module_from_bytes, module_to_bytes, read_config, save_run, write_config};
-use crate::train::checkpoint::{self, CheckpointState};
+use crate::run::write_config;
 use crate::train::data::{BatchConfig, ShapeSet, draw_shape_batch};
-use crate::train::log::LossLog;
+use crate::train::session::{LoopSettings, open_run, run_steps};
 use crate::train::{StepReport, TrainSummary};
 use crate::vae::{Vae, VaeConfig};
 use crate::{ModelError, Result};
@@ -173,23 +171,7 @@ pub fn train_vae(
     device: &Device,
     on_step: &mut dyn FnMut(&StepReport),
 ) -> Result<TrainSummary> {
-    let (vc, tc, ckpt) = if resume {
-        let ckpt = checkpoint::load(out)?.ok_or_else(|| {
-            ModelError::Invalid(format!("{}: no checkpoint to resume from", out.display()))
-        })?;
-        let vc: VaeConfig = read_config(&out.join("config.json"))?;
-        let mut tc: TrainVaeConfig = read_config(&out.join("train.json"))?;
-        tc.steps = train.steps;
-        (vc, tc, Some(ckpt))
-    } else {
-        if checkpoint::load(out)?.is_some() {
-            return Err(ModelError::Invalid(format!(
-                "{}: already holds a training run; pass --resume to continue it or choose another folder",
-                out.display()
-            )));
-        }
-        (vae_config.clone(), train.clone(), None)
-    };
+    let (vc, tc, ckpt) = open_run(out, resume, vae_config, train, |t, new| t.steps = new.steps)?;
     vc.validate()?;
     if tc.batch == 0 || tc.steps == 0 {
         return Err(ModelError::Invalid(
@@ -205,87 +187,31 @@ pub fn train_vae(
     write_config(&out.join("train.json"), &tc)?;
 
     device.seed(tc.seed);
-    let mut vae = Vae::new(&vc, device);
-    let mut optim = AdamWConfig::new()
+    let vae = Vae::new(&vc, device);
+    let optim = AdamWConfig::new()
         .with_beta_1(tc.betas.0)
         .with_beta_2(tc.betas.1)
         .with_weight_decay(tc.weight_decay)
         .init();
-    let (mut step, mut seconds) = (0, 0.0);
-    let mut log = LossLog::new(&COLUMNS);
-    if let Some(c) = ckpt {
-        vae = module_from_bytes(vae, &c.model, "checkpoint")?;
-        optim = optim
-            .from_bytes(burn::tensor::Bytes::from_bytes_vec(c.optimizer))
-            .map_err(|e| ModelError::Weights {
-                what: "optimizer checkpoint".into(),
-                message: e.to_string(),
-            })?;
-        step = c.state.step;
-        seconds = c.state.seconds;
-        log = LossLog::read(&out.join("loss.csv"), &COLUMNS, step)?;
-    }
-    let save = |vae: &Vae,
-                optim: &burn::optim::ModuleOptimizer,
-                step: usize,
-                seconds: f64,
-                log: &LossLog|
-     -> Result<()> {
-        let opt = optim
-            .into_bytes()
-            .map_err(|e| ModelError::Invalid(format!("cannot serialise the optimizer: {e}")))?;
-        checkpoint::save(
-            out,
-            &CheckpointState { step, seconds },
-            &module_to_bytes(vae)?,
-            &opt,
-        )?;
-        save_run(out, &vc, vae)?;
-        log.write(out, "VAE training loss")
+    let settings = LoopSettings {
+        out,
+        config: &vc,
+        title: "VAE training loss",
+        columns: &COLUMNS,
+        steps: tc.steps,
+        lr: tc.lr,
+        checkpoint_seconds: tc.checkpoint_seconds,
     };
-    let session = Instant::now();
-    let mut last_save = Instant::now();
-    let start_step = step;
-    while step < tc.steps {
-        let t0 = Instant::now();
-        let l = vae_loss(&vae, &set, &vc, &tc, step, device)?;
-        let parts: Vec<f64> = l.parts.iter().cloned().map(scalar).collect();
-        let grads = GradientsParams::from_grads(l.total.backward(), &vae);
-        let total = scalar(l.total);
-        vae = optim.step(tc.lr, vae, grads);
-        step += 1;
-        let dt = t0.elapsed().as_secs_f64();
-        seconds += dt;
-        let mut row = vec![total];
-        row.extend(&parts);
-        row.push(dt);
-        log.push(step, row);
-        if !total.is_finite() {
-            return Err(ModelError::Invalid(format!(
-                "loss became {total} at step {step}; lower the learning rate"
-            )));
-        }
-        on_step(&StepReport {
-            step,
-            steps: tc.steps,
-            loss: total,
-            parts: COLUMNS[1..6]
-                .iter()
-                .map(|s| s.to_string())
-                .zip(parts)
-                .collect(),
-            steps_per_second: (step - start_step) as f64
-                / session.elapsed().as_secs_f64().max(1e-9),
-        });
-        if last_save.elapsed().as_secs_f64() >= tc.checkpoint_seconds {
-            save(&vae, &optim, step, seconds, &log)?;
-            last_save = Instant::now();
-        }
-    }
-    save(&vae, &optim, step, seconds, &log)?;
-    Ok(TrainSummary {
-        steps: step,
-        seconds,
-        final_loss: log.rows.last().map(|r| r.1[0]).unwrap_or(f64::NAN),
-    })
+    run_steps(
+        &settings,
+        vae,
+        optim,
+        ckpt,
+        |vae, step| {
+            let l = vae_loss(vae, &set, &vc, &tc, step, device)?;
+            let parts = l.parts.iter().cloned().map(scalar).collect();
+            Ok((l.total, parts))
+        },
+        on_step,
+    )
 }
