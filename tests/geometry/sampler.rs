@@ -4,8 +4,8 @@
 use ggl_core::math::Real;
 use ggl_core::rng::{GglRng, seeded};
 use ggl_core::sampler::{
-    GgLangevinConfig, Guidance, GuidanceStep, LossAndGradient, NoisePredictor, SigmaSchedule,
-    gg_langevin,
+    GgLangevinConfig, Guidance, GuidanceStep, LossAndGradient, NoisePredictor,
+    PriorSamplingConfig, SigmaSchedule, gg_langevin, sample_prior,
 };
 use rand_distr::{Distribution, StandardNormal};
 
@@ -24,11 +24,12 @@ pub fn density(z: f64) -> f64 {
 }
 
 /// The optimal noise prediction E[eps | z + sigma eps] of the mixture, coordinate-wise.
-struct ExactDenoiser;
+/// The field is the latent length it reports.
+struct ExactDenoiser(usize);
 
 impl NoisePredictor for ExactDenoiser {
     fn latent_len(&self) -> usize {
-        0
+        self.0
     }
     fn eps_hat(&self, z: &[Real], sigma: Real) -> Vec<Real> {
         let s2 = (sigma as f64).powi(2);
@@ -110,7 +111,7 @@ fn half_denoising_langevin_samples_the_prior() {
         guidance_step: GuidanceStep::Sgd,
     };
     let (z, _) = gg_langevin(
-        &ExactDenoiser,
+        &ExactDenoiser(0),
         &Quadratic(0.0),
         &chains(20_000, 1),
         &config,
@@ -133,7 +134,7 @@ fn gg_langevin_samples_the_product_with_the_guidance() {
         guidance_step: GuidanceStep::Sgd,
     };
     let (z, _) = gg_langevin(
-        &ExactDenoiser,
+        &ExactDenoiser(0),
         &Quadratic(mu),
         &chains(20_000, 3),
         &config,
@@ -152,4 +153,28 @@ fn gg_langevin_samples_the_product_with_the_guidance() {
         total_variation(&z, density) > 0.1,
         "the guidance must move the samples"
     );
+}
+
+#[test]
+fn reverse_diffusion_from_noise_samples_the_prior() {
+    // Each coordinate of the latent is an independent draw of the 1D mixture.
+    for churn in [0.0, 10.0] {
+        let cfg = PriorSamplingConfig {
+            steps: 40,
+            churn,
+            ..Default::default()
+        };
+        let mut calls = 0;
+        let z = sample_prior(&ExactDenoiser(20_000), &cfg, &mut seeded(5), &mut |_, _| {
+            calls += 1
+        });
+        assert_eq!(calls, 40);
+        let tv = total_variation(&z, density);
+        eprintln!("reverse diffusion, churn {churn}: TV {tv:.4}");
+        assert!(tv < 0.05, "churn {churn}: TV {tv}");
+        // A unimodal fit of the same mean and spread is much farther away: the sampler
+        // found both modes.
+        let unimodal = |x: f64| (-(x - 0.24).powi(2) / (2.0 * 0.86f64.powi(2))).exp();
+        assert!(total_variation(&z, unimodal) > 0.1);
+    }
 }

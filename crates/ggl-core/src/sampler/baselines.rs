@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::Real;
 use crate::rng::GglRng;
+use crate::sampler::unconditional::pf_ode;
 use crate::sampler::{Adam, Guidance, NoisePredictor, StepInfo, TracePoint, karras};
 
 fn noise(n: usize, rng: &mut GglRng) -> Vec<Real> {
@@ -187,24 +188,6 @@ impl Default for DapsConfig {
             lr: 0.03,
         }
     }
-}
-
-/// The probability-flow ODE from `sigma` to (almost) 0 in `steps` Heun steps.
-fn pf_ode(prior: &dyn NoisePredictor, z: &[Real], sigma: Real, steps: usize) -> Vec<Real> {
-    let sig = karras(sigma, 1e-3_f32.min(sigma), steps.max(2), 7.0);
-    let mut x = z.to_vec();
-    for w in sig.windows(2) {
-        let (s, t) = (w[0], w[1]);
-        let e1 = prior.eps_hat(&x, s);
-        let euler: Vec<Real> = x.iter().zip(&e1).map(|(a, e)| a + (t - s) * e).collect();
-        let e2 = prior.eps_hat(&euler, t);
-        x = x
-            .iter()
-            .zip(e1.iter().zip(&e2))
-            .map(|(a, (p, q))| a + (t - s) * 0.5 * (p + q))
-            .collect();
-    }
-    x
 }
 
 /// Run DAPS.

@@ -8,6 +8,7 @@ mod gg_langevin;
 mod igr;
 mod model;
 mod schedule;
+mod unconditional;
 
 pub use adam::Adam;
 pub use baselines::{DapsConfig, DpsConfig, MapConfig, daps, dps, map};
@@ -15,6 +16,7 @@ pub use gg_langevin::{GgLangevinConfig, GuidanceStep, gg_langevin};
 pub use igr::{IgrConfig, IgrGuidance, igr_step};
 pub use model::{Guidance, LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
 pub use schedule::{SigmaSchedule, karras};
+pub use unconditional::{PriorSamplingConfig, sample_prior};
 
 use serde::Serialize;
 
