@@ -240,10 +240,17 @@ fn reconstruct_rejects_bad_clouds_and_models_and_writes_nothing() {
     let (out, _, stderr) = reconstruct(&cloud, &out_mesh, &dir.path().join("nothing"), &[]);
     assert_clean_failure(&out, &stderr, "not a model folder");
     let (out, _, stderr) = run(ggl()
-        .args(["reconstruct", "--input"])
+        .args([
+            "reconstruct",
+            "--schedule",
+            "constant",
+            "--sigma-end",
+            "0.01",
+            "--input",
+        ])
         .arg(&cloud)
         .arg("--output")
         .arg(&out_mesh));
-    assert_clean_failure(&out, &stderr, "--model");
+    assert_clean_failure(&out, &stderr, "cosine schedule only");
     assert!(!out_mesh.exists());
 }

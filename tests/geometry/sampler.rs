@@ -4,8 +4,8 @@
 use ggl_core::math::Real;
 use ggl_core::rng::{GglRng, seeded};
 use ggl_core::sampler::{
-    GgLangevinConfig, Guidance, GuidanceStep, LossAndGradient, NoisePredictor,
-    PriorSamplingConfig, SigmaSchedule, gg_langevin, sample_prior,
+    GgLangevinConfig, Guidance, GuidanceStep, LossAndGradient, NoisePredictor, PriorSamplingConfig,
+    SigmaSchedule, gg_langevin, sample_prior,
 };
 use rand_distr::{Distribution, StandardNormal};
 

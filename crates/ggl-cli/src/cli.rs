@@ -26,6 +26,8 @@ pub enum Command {
     Scan(ScanArgs),
     /// Reconstruct a complete surface from a point cloud with GG-Langevin (or a baseline).
     Reconstruct(ReconstructArgs),
+    /// Draw unconditional shapes from the prior (reverse diffusion from noise).
+    Sample(SampleArgs),
     /// Train the VAE or the latent prior.
     #[command(subcommand)]
     Train(TrainCommand),
@@ -240,6 +242,9 @@ pub struct ReconstructArgs {
     /// Sigma of the constant schedule (or the start of the cosine one).
     #[arg(long)]
     pub sigma: Option<f32>,
+    /// The end of the cosine schedule (default 0.02); it decays over 4/5 of the steps.
+    #[arg(long)]
+    pub sigma_end: Option<f32>,
     /// Learning rate (beta) of the guidance step.
     #[arg(long)]
     pub lr: Option<f32>,
@@ -259,7 +264,7 @@ pub struct ReconstructArgs {
     /// Marching-cubes resolution.
     #[arg(long, default_value_t = 256)]
     pub resolution: usize,
-    /// Model folder with vae/ and prior/ run folders.
+    /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// auto, max-norm (the paper's: scale by the largest point norm) or unit-sphere.
@@ -271,4 +276,32 @@ pub struct ReconstructArgs {
     /// Write a picture of the input and the reconstruction.
     #[arg(long)]
     pub preview: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct SampleArgs {
+    /// Shapes to draw.
+    #[arg(long, default_value_t = 8)]
+    pub count: usize,
+    /// Output folder: sample-<k>.ply per shape, grid.png and report.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Noise levels of the reverse diffusion (Heun steps).
+    #[arg(long, default_value_t = 64)]
+    pub steps: usize,
+    /// Stochasticity of the reverse diffusion (0: the probability-flow ODE).
+    #[arg(long, default_value_t = 0.0)]
+    pub churn: f32,
+    /// Starting sigma.
+    #[arg(long, default_value_t = 20.0)]
+    pub sigma_max: f32,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Marching-cubes resolution.
+    #[arg(long, default_value_t = 128)]
+    pub resolution: usize,
+    /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
 }

@@ -1,6 +1,7 @@
 //! The trained pair (VAE and denoiser) as the sampler sees it: a noise predictor and a
 //! differentiable decoder over latents in the prior's normalised space `u = z / latent_scale`.
 
+use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::math::{Point3, Real};
 use ggl_core::sampler::{LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
@@ -32,6 +33,24 @@ fn points3(p: &[Point3], device: &Device) -> Tensor<3> {
 }
 
 impl LatentModel {
+    /// The pair for sampling: the weights are frozen (no parameter gradients), so that only
+    /// the latent is differentiated and inference builds no autodiff graph over the weights.
+    pub fn new(
+        vae_config: VaeConfig,
+        vae: Vae,
+        denoiser_config: DenoiserConfig,
+        denoiser: Denoiser,
+        device: Device,
+    ) -> Self {
+        LatentModel {
+            vae_config,
+            vae: vae.no_grad(),
+            denoiser_config,
+            denoiser: denoiser.no_grad(),
+            device,
+        }
+    }
+
     /// Latent shape `[1, M, C]`.
     pub fn shape(&self) -> [usize; 3] {
         [1, self.vae_config.tokens, self.vae_config.channels]

@@ -7,16 +7,20 @@
 
 mod attention;
 mod block;
+mod default_model;
 pub mod denoiser;
 pub mod device;
 mod embed;
 mod error;
 mod feed_forward;
+pub mod generate;
 pub mod latent;
 pub mod reconstruct;
 pub mod run;
+pub mod settings;
 pub mod toy;
 pub mod train;
 pub mod vae;
 
+pub use default_model::default_model;
 pub use error::{ModelError, Result};

@@ -113,13 +113,13 @@ pub fn load_model(dir: &Path, device: &Device) -> Result<LatentModel> {
             Ok(Denoiser::new(c, d))
         })?;
     check_pair(&vae_config, &denoiser_config, &dir.display().to_string())?;
-    Ok(LatentModel {
+    Ok(LatentModel::new(
         vae_config,
         vae,
         denoiser_config,
         denoiser,
-        device: device.clone(),
-    })
+        device.clone(),
+    ))
 }
 
 /// Build the model from config JSON and weights bytes (for a model embedded in a binary).
@@ -138,13 +138,7 @@ pub fn model_from_bytes(
     check_pair(&vc, &dc, "embedded model")?;
     let vae = module_from_bytes(Vae::new(&vc, device), vae_weights, "embedded VAE")?;
     let denoiser = module_from_bytes(Denoiser::new(&dc, device), prior_weights, "embedded prior")?;
-    Ok(LatentModel {
-        vae_config: vc,
-        vae,
-        denoiser_config: dc,
-        denoiser,
-        device: device.clone(),
-    })
+    Ok(LatentModel::new(vc, vae, dc, denoiser, device.clone()))
 }
 
 fn check_pair(vc: &VaeConfig, dc: &DenoiserConfig, what: &str) -> Result<()> {
@@ -281,18 +275,7 @@ pub fn reconstruct(
     };
 
     let t3 = Instant::now();
-    let oracle = LatentSdf::new(&model.vae, model.vae_latent(&u));
-    let hier = HierarchicalConfig {
-        band: 2.0,
-        ..Default::default()
-    };
-    let (unit_mesh, meshing) =
-        extract_hierarchical(&GridSpec::cube(config.resolution), &oracle, &hier)?;
-    if unit_mesh.triangles.is_empty() {
-        return Err(ModelError::Invalid(
-            "the decoded field has no zero level set inside [-1, 1]^3".into(),
-        ));
-    }
+    let (unit_mesh, meshing) = mesh_latent(model, &u, config.resolution)?;
     timings.mesh_s = t3.elapsed().as_secs_f64();
     Ok(Reconstruction {
         mesh: unit_mesh.denormalized(&frame),
@@ -300,6 +283,27 @@ pub fn reconstruct(
         meshing,
         timings,
     })
+}
+
+/// Mesh the zero level set of latent `u` (prior space) over `[-1, 1]^3` with hierarchical
+/// marching cubes, the decoder's token part computed once. An error when there is no surface.
+pub fn mesh_latent(
+    model: &LatentModel,
+    u: &[Real],
+    resolution: usize,
+) -> Result<(TriMesh, MeshingStats)> {
+    let oracle = LatentSdf::new(&model.vae, model.vae_latent(u));
+    let hier = HierarchicalConfig {
+        band: 2.0,
+        ..Default::default()
+    };
+    let (mesh, meshing) = extract_hierarchical(&GridSpec::cube(resolution), &oracle, &hier)?;
+    if mesh.triangles.is_empty() {
+        return Err(ModelError::Invalid(
+            "the decoded field has no zero level set inside [-1, 1]^3".into(),
+        ));
+    }
+    Ok((mesh, meshing))
 }
 
 /// For each vertex of `mesh`, its mean distance to the surfaces of `others`: where the

@@ -3,8 +3,9 @@
 mod data_prepare;
 mod data_synth;
 mod eval;
-mod reconstruct;
+pub mod reconstruct;
 mod render;
+mod sample;
 mod scan;
 mod train;
 
@@ -20,6 +21,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Data(DataCommand::Synth(args)) => data_synth::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Reconstruct(args) => reconstruct::run(&args),
+        Command::Sample(args) => sample::run(&args),
         Command::Scan(args) => scan::run(&args),
         Command::Train(TrainCommand::Vae(args)) => train::vae(&args),
         Command::Train(TrainCommand::Prior(args)) => train::prior(&args),

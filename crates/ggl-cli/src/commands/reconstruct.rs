@@ -6,13 +6,13 @@ use ggl_core::io::{
     read_point_cloud, write_bytes_atomically, write_mesh, write_mesh_ply_with_quality,
 };
 use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
-use ggl_core::sampler::{
-    DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, MapConfig, SigmaSchedule,
-};
+use ggl_model::default_model;
 use ggl_model::device::autodiff_device;
+use ggl_model::latent::LatentModel;
 use ggl_model::reconstruct::{
-    InputFrame, ReconstructConfig, Sampler, input_frame, load_model, reconstruct, vertex_spread,
+    InputFrame, ReconstructConfig, input_frame, load_model, reconstruct, vertex_spread,
 };
+use ggl_model::settings::{Overrides, ScanMode, paper_config};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
@@ -20,88 +20,43 @@ use crate::cli::ReconstructArgs;
 
 /// The paper's settings for the schedule, with the user's overrides.
 fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
-    let cosine = args.schedule == "cosine";
-    let base = if cosine {
-        GgLangevinConfig::incomplete()
+    let mode = if args.schedule == "cosine" {
+        ScanMode::Incomplete
     } else {
-        GgLangevinConfig::sparse()
+        ScanMode::Sparse
     };
-    let steps = args.steps.unwrap_or(base.steps);
-    if steps == 0 {
-        anyhow::bail!("--steps must be at least 1");
-    }
-    let lr = args.lr.unwrap_or(base.lr);
-    let lambda = args.lambda.unwrap_or(if cosine { 0.01 } else { 0.1 });
-    for (name, v) in [("--lr", lr), ("--lambda", lambda), ("--mu", args.mu)] {
-        if !(v >= 0.0 && v.is_finite()) {
-            anyhow::bail!("{name} must be a non-negative number");
-        }
-    }
-    let schedule = if cosine {
-        // Keep the paper's proportion: decay over 4/5 of the steps, then hold.
-        SigmaSchedule::Cosine {
-            start: args.sigma.unwrap_or(0.2),
-            end: 0.02,
-            length: steps * 4 / 5,
-        }
-    } else {
-        SigmaSchedule::Constant {
-            sigma: args.sigma.unwrap_or(0.05),
-        }
+    let overrides = Overrides {
+        steps: args.steps,
+        sigma: args.sigma,
+        sigma_end: args.sigma_end,
+        lr: args.lr,
+        lambda: args.lambda,
+        mu: Some(args.mu),
     };
-    if let Some(s) = args.sigma {
-        if !(s > 0.0 && s.is_finite()) {
-            anyhow::bail!("--sigma must be positive");
-        }
+    if args.sigma_end.is_some() && mode == ScanMode::Sparse {
+        anyhow::bail!("--sigma-end applies to the cosine schedule only");
     }
-    let sampler = match args.sampler.as_str() {
-        "gg-langevin" => Sampler::GgLangevin(GgLangevinConfig {
-            steps,
-            schedule,
-            lr,
-            ..base
-        }),
-        "map" => Sampler::Map(MapConfig {
-            steps,
-            lr,
-            xi: 1e-3,
-        }),
-        "dps" => Sampler::Dps(DpsConfig {
-            steps: args.steps.unwrap_or(500),
-            lr: args.lr.unwrap_or(0.05),
-            ..Default::default()
-        }),
-        "daps" => {
-            let levels = if cosine { 20 } else { 8 };
-            let inner = args.steps.map_or(250, |s| (s / levels).max(1));
-            Sampler::Daps(DapsConfig {
-                levels,
-                inner_steps: inner,
-                lr,
-                ..Default::default()
-            })
-        }
-        _ => Sampler::Encoder,
-    };
+    let mut cfg = paper_config(mode, args.sampler.parse()?, &overrides)?;
     if !(1..=64).contains(&args.samples) {
         anyhow::bail!("--samples must be between 1 and 64");
     }
-    Ok(ReconstructConfig {
-        sampler,
-        igr: IgrConfig {
-            lambda,
-            mu: args.mu,
-            ..Default::default()
-        },
-        seed: args.seed,
-        samples: args.samples,
-        resolution: args.resolution,
-        encoder_points: 2048,
-        frame: match args.frame.as_str() {
-            "max-norm" => InputFrame::MaxNorm,
-            "unit-sphere" => InputFrame::UnitSphere,
-            _ => InputFrame::Auto,
-        },
+    cfg.seed = args.seed;
+    cfg.samples = args.samples;
+    cfg.resolution = args.resolution;
+    cfg.frame = match args.frame.as_str() {
+        "max-norm" => InputFrame::MaxNorm,
+        "unit-sphere" => InputFrame::UnitSphere,
+        _ => InputFrame::Auto,
+    };
+    Ok(cfg)
+}
+
+/// The model of `--model DIR`, or the embedded default.
+pub fn model(dir: Option<&Path>) -> anyhow::Result<LatentModel> {
+    let device = autodiff_device();
+    Ok(match dir {
+        Some(d) => load_model(d, &device)?,
+        None => default_model(&device)?,
     })
 }
 
@@ -121,10 +76,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let cloud = read_point_cloud(&args.input)?;
-    let Some(model_dir) = &args.model else {
-        anyhow::bail!("no model: pass --model DIR (a folder with vae/ and prior/ run folders)");
-    };
-    let model = load_model(model_dir, &autodiff_device())?;
+    let model = model(args.model.as_deref())?;
     let frame = input_frame(&cloud.points, cfg.frame)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
     let mut results = Vec::new();
@@ -205,7 +157,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
             "input": args.input,
             "output": args.output,
             "extra_outputs": extra,
-            "model": model_dir,
+            "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
             "points": cloud.len(),
             "settings": cfg,
             "seed": cfg.seed,

@@ -54,7 +54,12 @@ pub(crate) fn heun_step(prior: &dyn NoisePredictor, z: &[Real], s: Real, t: Real
 }
 
 /// The probability-flow ODE from `z` at `sigma` to (almost) 0 in `steps` Heun steps.
-pub(crate) fn pf_ode(prior: &dyn NoisePredictor, z: &[Real], sigma: Real, steps: usize) -> Vec<Real> {
+pub(crate) fn pf_ode(
+    prior: &dyn NoisePredictor,
+    z: &[Real],
+    sigma: Real,
+    steps: usize,
+) -> Vec<Real> {
     let sig = karras(sigma, 1e-3_f32.min(sigma), steps.max(2), 7.0);
     let mut x = z.to_vec();
     for w in sig.windows(2) {

@@ -43,6 +43,9 @@ pub struct TrainPriorConfig {
     pub checkpoint_seconds: f64,
     /// Input points of each encoding (noise and outliers are off).
     pub input_points: usize,
+    /// Encodings of each training shape, each from its own draw of input points, computed
+    /// once before the first step; every batch draws posterior samples of them. Default 4.
+    pub encodings_per_shape: usize,
 }
 
 impl Default for TrainPriorConfig {
@@ -58,50 +61,89 @@ impl Default for TrainPriorConfig {
             seed: 0,
             checkpoint_seconds: 120.0,
             input_points: 2048,
+            encodings_per_shape: 4,
         }
     }
 }
 
 const COLUMNS: [&str; 2] = ["loss", "seconds"];
 
-/// Posterior samples of `count` random shapes, flat `[count * M * C]`, with their classes.
-fn latents(
-    vae: &Vae,
-    vc: &VaeConfig,
-    set: &ShapeSet,
-    count: usize,
-    input_points: usize,
-    rng: &mut ggl_core::rng::GglRng,
-    device: &Device,
-) -> Result<(Vec<f32>, Vec<i64>)> {
-    let cfg = BatchConfig {
-        input_points,
-        ..Default::default()
-    };
-    let (mut input, mut queries, mut classes) = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..count {
-        let i = rng.random_range(0..set.samples.len());
-        let pts = draw_input(&set.samples[i], &cfg, false, rng);
-        queries.extend(fps_queries(&pts, vc.tokens)?);
-        input.extend(pts.iter().flat_map(|p| [p.x, p.y, p.z]));
-        classes.push(set.class_of[i] as i64);
+/// The posterior of every training shape under `encodings` different input draws, computed
+/// once before training (the encoder is frozen, so re-encoding at every step would only
+/// repeat the same work): means and standard deviations, flat `[entries * M * C]`.
+struct LatentCache {
+    mean: Vec<f32>,
+    std: Vec<f32>,
+    class: Vec<i64>,
+    len: usize,
+}
+
+impl LatentCache {
+    #[allow(clippy::too_many_arguments)]
+    fn encode(
+        vae: &Vae,
+        vc: &VaeConfig,
+        set: &ShapeSet,
+        encodings: usize,
+        input_points: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Result<Self> {
+        let cfg = BatchConfig {
+            input_points,
+            ..Default::default()
+        };
+        let entries: Vec<(usize, usize)> = (0..set.samples.len())
+            .flat_map(|i| (0..encodings.max(1)).map(move |j| (i, j)))
+            .collect();
+        let (mut mean, mut std, mut class) = (Vec::new(), Vec::new(), Vec::new());
+        for chunk in entries.chunks(16) {
+            let (mut input, mut queries) = (Vec::new(), Vec::new());
+            for &(i, j) in chunk {
+                let mut rng = seeded(derive_seed(seed, &format!("prior-encoding-{i}-{j}")));
+                let pts = draw_input(&set.samples[i], &cfg, false, &mut rng);
+                queries.extend(fps_queries(&pts, vc.tokens)?);
+                input.extend(pts.iter().flat_map(|p| [p.x, p.y, p.z]));
+                class.push(set.class_of[i] as i64);
+            }
+            let n = chunk.len();
+            let t3 = |v: Vec<f32>, k: usize| {
+                Tensor::<3>::from_data(TensorData::new(v, [n, k, 3]), device)
+            };
+            let post = vae.encode(t3(input, input_points), t3(queries, vc.tokens));
+            let vec = |t: Tensor<3>| {
+                t.into_data()
+                    .try_to_vec::<f32>()
+                    .map_err(|e| ModelError::Invalid(format!("{e:?}")))
+            };
+            mean.extend(vec(post.mean)?);
+            std.extend(vec(post.log_var.mul_scalar(0.5).exp())?);
+        }
+        Ok(LatentCache {
+            mean,
+            std,
+            class,
+            len: vc.latent_len(),
+        })
     }
-    let t3 =
-        |v: Vec<f32>, n: usize| Tensor::<3>::from_data(TensorData::new(v, [count, n, 3]), device);
-    let post = vae.encode(t3(input, input_points), t3(queries, vc.tokens));
-    let noise: Vec<f32> = (0..count * vc.latent_len())
-        .map(|_| StandardNormal.sample(rng))
-        .collect();
-    let z = post.sample(Tensor::<3>::from_data(
-        TensorData::new(noise, [count, vc.tokens, vc.channels]),
-        device,
-    ));
-    Ok((
-        z.into_data()
-            .try_to_vec::<f32>()
-            .map_err(|e| ModelError::Invalid(format!("{e:?}")))?,
-        classes,
-    ))
+
+    fn entries(&self) -> usize {
+        self.class.len()
+    }
+
+    /// A posterior sample of entry `e`, with its class.
+    fn sample<R: rand::Rng + ?Sized>(&self, e: usize, rng: &mut R) -> (Vec<f32>, i64) {
+        let r = e * self.len..(e + 1) * self.len;
+        let z = self.mean[r.clone()]
+            .iter()
+            .zip(&self.std[r])
+            .map(|(m, s)| {
+                let n: f32 = StandardNormal.sample(rng);
+                m + s * n
+            })
+            .collect();
+        (z, self.class[e])
+    }
 }
 
 /// Train a denoiser on latents of the VAE in `vae_run`, encoding the shapes under `data`,
@@ -139,17 +181,20 @@ pub fn train_prior(
             set.classes.len()
         )));
     }
+    let cache = LatentCache::encode(
+        &vae,
+        &vc,
+        &set,
+        tc.encodings_per_shape,
+        tc.input_points,
+        tc.seed,
+        &plain,
+    )?;
     if ckpt.is_none() && tc.measure_latent_scale {
         let mut rng = seeded(derive_seed(tc.seed, "latent-scale"));
-        let (z, _) = latents(
-            &vae,
-            &vc,
-            &set,
-            64.min(4 * set.samples.len()).max(8),
-            tc.input_points,
-            &mut rng,
-            &plain,
-        )?;
+        let z: Vec<f32> = (0..cache.entries())
+            .flat_map(|e| cache.sample(e, &mut rng).0)
+            .collect();
         let mean = z.iter().map(|&v| v as f64).sum::<f64>() / z.len() as f64;
         let var = z.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / z.len() as f64;
         dc.latent_scale = (var.sqrt() as f32).max(1e-4);
@@ -183,8 +228,12 @@ pub fn train_prior(
         |model, step| {
             let mut rng = seeded(derive_seed(tc.seed, &format!("prior-step-{step}")));
             device.seed(derive_seed(tc.seed, &format!("prior-dropout-{step}")));
-            let (z, classes) = latents(&vae, &vc, &set, b, tc.input_points, &mut rng, &plain)?;
-            let z: Vec<f32> = z.iter().map(|v| v / dc.latent_scale).collect();
+            let (mut z, mut classes) = (Vec::with_capacity(b * m * c), Vec::with_capacity(b));
+            for _ in 0..b {
+                let (zi, ci) = cache.sample(rng.random_range(0..cache.entries()), &mut rng);
+                z.extend(zi.iter().map(|v| v / dc.latent_scale));
+                classes.push(ci);
+            }
             let eps: Vec<f32> = (0..b * m * c)
                 .map(|_| StandardNormal.sample(&mut rng))
                 .collect();

@@ -56,7 +56,7 @@ impl SdfOracle for LatentSdf<'_> {
     }
 
     fn batch_size(&self) -> usize {
-        16_384
+        4_096
     }
 
     // burn spreads each batch over the threads itself.

@@ -1,0 +1,18 @@
+//! The default model, compiled into the library: a small VAE and denoiser trained by ggl on
+//! its four synthetic categories (`MODELS.md` says how). No file or download is needed.
+
+use burn::tensor::Device;
+
+use crate::Result;
+use crate::latent::LatentModel;
+use crate::reconstruct::model_from_bytes;
+
+const VAE_CONFIG: &str = include_str!("../models/default/vae/config.json");
+const VAE_WEIGHTS: &[u8] = include_bytes!("../models/default/vae/model.bpk");
+const PRIOR_CONFIG: &str = include_str!("../models/default/prior/config.json");
+const PRIOR_WEIGHTS: &[u8] = include_bytes!("../models/default/prior/model.bpk");
+
+/// The embedded default model on `device`.
+pub fn default_model(device: &Device) -> Result<LatentModel> {
+    model_from_bytes(VAE_CONFIG, VAE_WEIGHTS, PRIOR_CONFIG, PRIOR_WEIGHTS, device)
+}
