@@ -26,6 +26,8 @@ pub enum Command {
     Scan(ScanArgs),
     /// Reconstruct a complete surface from a point cloud with GG-Langevin (or a baseline).
     Reconstruct(ReconstructArgs),
+    /// Benchmark the samplers on held-out shapes: the paper's Table 1 and sampler ablation.
+    Bench(BenchArgs),
     /// Draw unconditional shapes from the prior (reverse diffusion from noise).
     Sample(SampleArgs),
     /// Train the VAE or the latent prior.
@@ -301,6 +303,44 @@ pub struct SampleArgs {
     /// Marching-cubes resolution.
     #[arg(long, default_value_t = 128)]
     pub resolution: usize,
+    /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Test shapes: a `ggl data synth --split test` folder (index.json), or the paper's
+    /// benchmark layout (datalist.json, scans/<id>.npy, gt_points/<id>.npz).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// sparse, incomplete, or clean (dense clean surface samples: the VAE's own quality).
+    #[arg(long, default_value = "sparse", value_parser = ["sparse", "incomplete", "clean"])]
+    pub mode: String,
+    /// Comma-separated: gg-langevin, map, dps, daps, encoder, and sphere (a trivial reference).
+    #[arg(long, default_value = "encoder,map,dps,daps,gg-langevin")]
+    pub samplers: String,
+    /// Shapes per category (the first in id order; 0: all).
+    #[arg(long, default_value_t = 5)]
+    pub per_category: usize,
+    /// Output folder; an interrupted run resumes from it.
+    #[arg(long, default_value = "bench")]
+    pub out: PathBuf,
+    /// Sampler steps instead of the paper's (for every iterative sampler).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Base seed of scans and samplers.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Marching-cubes resolution.
+    #[arg(long, default_value_t = 128)]
+    pub resolution: usize,
+    /// Shapes reconstructed at the same time (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Shapes in the picture grid.
+    #[arg(long, default_value_t = 4)]
+    pub pictures: usize,
     /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
     #[arg(long)]
     pub model: Option<PathBuf>,

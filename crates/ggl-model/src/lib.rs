@@ -6,6 +6,7 @@
 #![deny(missing_docs)]
 
 mod attention;
+pub mod bench;
 mod block;
 mod default_model;
 pub mod denoiser;

@@ -9,19 +9,12 @@ use ggl_core::sampler::{
 };
 use serde::{Deserialize, Serialize};
 
+/// The kind of input, which picks the paper's settings: sparse scans get the constant
+/// schedule, incomplete ones the cosine schedule.
+pub use ggl_core::scan::ScanMode;
+
 use crate::reconstruct::{InputFrame, ReconstructConfig, Sampler};
 use crate::{ModelError, Result};
-
-/// The kind of input, which picks the paper's settings.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ScanMode {
-    /// Sparse, noisy scans: the constant schedule (sigma 0.05, 2000 steps, lr 0.03, lambda 0.1).
-    Sparse,
-    /// Incomplete scans: the cosine schedule (0.2 -> 0.02 over 4000 steps, 1000 more at 0.02,
-    /// lr 0.05, lambda 0.01).
-    Incomplete,
-}
 
 /// Which sampler, without its settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -78,19 +71,6 @@ impl FromStr for SamplerKind {
                     "unknown sampler `{s}` (expected gg-langevin, map, dps, daps or encoder)"
                 ))
             })
-    }
-}
-
-impl FromStr for ScanMode {
-    type Err = ModelError;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "sparse" => Ok(ScanMode::Sparse),
-            "incomplete" => Ok(ScanMode::Incomplete),
-            _ => Err(ModelError::Invalid(format!(
-                "unknown mode `{s}` (expected sparse or incomplete)"
-            ))),
-        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+mod bench;
 mod data_prepare;
 mod data_synth;
 mod eval;
@@ -16,6 +17,7 @@ use crate::cli::{Cli, Command, DataCommand, TrainCommand};
 /// Run the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
+        Command::Bench(args) => bench::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Data(DataCommand::Prepare(args)) => data_prepare::run(&args),
         Command::Data(DataCommand::Synth(args)) => data_synth::run(&args),

@@ -1,0 +1,123 @@
+use std::process::ExitCode;
+use std::time::Instant;
+
+use ggl_core::io::write_bytes_atomically;
+use ggl_model::bench::{
+    BenchConfig, BenchInput, Method, RunLayout, grid_picture, load_shapes, run_bench, summarize,
+};
+use ggl_model::settings::Overrides;
+use serde_json::json;
+
+use crate::cli::BenchArgs;
+use crate::commands::reconstruct::model;
+use crate::progress::bar;
+
+pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let input = match args.mode.as_str() {
+        "incomplete" => BenchInput::Incomplete,
+        "clean" => BenchInput::Clean,
+        _ => BenchInput::Sparse,
+    };
+    let mut methods = Vec::new();
+    for name in args
+        .samplers
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+    {
+        let m = Method::parse(name)?;
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    if methods.is_empty() {
+        anyhow::bail!("--samplers names no sampler");
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cfg = BenchConfig {
+        input,
+        methods,
+        overrides: Overrides {
+            steps: args.steps,
+            ..Default::default()
+        },
+        seed: args.seed,
+        resolution: args.resolution,
+        metric_points: 30_000,
+        clean_points: 4096,
+        jobs: args.jobs.unwrap_or(cores).max(1),
+    };
+    if args.steps == Some(0) {
+        anyhow::bail!("--steps must be at least 1");
+    }
+    if !(16..=1024).contains(&args.resolution) {
+        anyhow::bail!("--resolution must be between 16 and 1024");
+    }
+    let (data_layout, shapes) = load_shapes(&args.data, args.per_category)?;
+    if shapes.is_empty() {
+        anyhow::bail!("{}: no shapes", args.data.display());
+    }
+    let model = model(args.model.as_deref())?;
+    let pb = bar((shapes.len() * cfg.methods.len()) as u64, "cases");
+    let results = run_bench(&model, &shapes, &cfg, &args.out, &|done, total, r| {
+        pb.set_length(total as u64);
+        pb.set_position(done as u64);
+        pb.println(format!(
+            "{:<28} {:<12} {}",
+            r.id,
+            r.method,
+            match (&r.error, r.cd_x100, r.ca_deg) {
+                (Some(e), _, _) => format!("failed: {e}"),
+                (None, Some(cd), ca) => format!(
+                    "CD {cd:.3}  CA {}  {:.1} s",
+                    ca.map_or("n/a".into(), |a| format!("{a:.1}")),
+                    r.seconds
+                ),
+                _ => String::new(),
+            }
+        ));
+    })?;
+    pb.finish_and_clear();
+    let summary = summarize(&results, &cfg);
+    let layout = RunLayout::new(&args.out, input);
+    let table = format!(
+        "## {} inputs: {} shapes, {}\n\n{}\n### Averaged over the categories\n\n{}",
+        input.name(),
+        shapes.len(),
+        cfg.overrides
+            .steps
+            .map_or("the paper's step counts".into(), |s| format!("{s} steps")),
+        summary.table_markdown(),
+        summary.average_markdown()
+    );
+    write_bytes_atomically(&layout.root().join("table.md"), table.as_bytes())?;
+    let doc = json!({
+        "data": args.data,
+        "data_layout": data_layout,
+        "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
+        "settings": cfg,
+        "summary": summary,
+        "cases": results,
+    });
+    write_bytes_atomically(
+        &layout.root().join("bench.json"),
+        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+    )?;
+    if args.pictures > 0 {
+        grid_picture(&layout, &shapes, &cfg, args.pictures)?
+            .write_png(&layout.root().join("grid.png"))?;
+    }
+    println!("{table}");
+    println!(
+        "wrote table.md, bench.json{} to {} in {:.0} s",
+        if args.pictures > 0 {
+            " and grid.png"
+        } else {
+            ""
+        },
+        layout.root().display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}
