@@ -2,6 +2,7 @@
 
 mod data_prepare;
 mod data_synth;
+mod default_model;
 mod eval;
 mod reconstruct;
 mod scan_render;

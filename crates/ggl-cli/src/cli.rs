@@ -26,6 +26,9 @@ pub enum Command {
     Scan(ScanArgs),
     /// Reconstruct a complete surface from a point cloud with GG-Langevin (or a baseline).
     Reconstruct(ReconstructArgs),
+    /// Reconstruct a held-out synthetic shape from an incomplete scan with the built-in model,
+    /// and compare with the ground truth.
+    Demo(DemoArgs),
     /// Benchmark the samplers on held-out shapes: the paper's Table 1 and sampler ablation.
     Bench(BenchArgs),
     /// Draw unconditional shapes from the prior (reverse diffusion from noise).
@@ -341,6 +344,34 @@ pub struct BenchArgs {
     /// Shapes in the picture grid.
     #[arg(long, default_value_t = 4)]
     pub pictures: usize,
+    /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Output folder: scan.ply, mesh.ply, ground_truth.ply, report.json and demo.png.
+    #[arg(long, default_value = "demo")]
+    pub out: PathBuf,
+    /// chair, table, airplane or car.
+    #[arg(long, default_value = "chair")]
+    pub category: String,
+    /// Which held-out (test split) shape of the category.
+    #[arg(long, default_value_t = 0)]
+    pub index: usize,
+    /// sparse or incomplete scan (incomplete: the cosine schedule; sparse: the constant one).
+    #[arg(long, default_value = "incomplete", value_parser = ["sparse", "incomplete"])]
+    pub mode: String,
+    /// Sampler steps instead of the paper's.
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Seed of the scan and the sampler.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Marching-cubes resolution.
+    #[arg(long, default_value_t = 192)]
+    pub resolution: usize,
     /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
     #[arg(long)]
     pub model: Option<PathBuf>,

@@ -33,8 +33,9 @@ fn points3(p: &[Point3], device: &Device) -> Tensor<3> {
 }
 
 impl LatentModel {
-    /// The pair for sampling: the weights are frozen (no parameter gradients), so that only
-    /// the latent is differentiated and inference builds no autodiff graph over the weights.
+    /// The pair for sampling, frozen: no parameter gradients (only the latent is
+    /// differentiated, and inference builds no autodiff graph over the weights) and no
+    /// dropout (the prior is deterministic, so the same seed gives the same samples).
     pub fn new(
         vae_config: VaeConfig,
         vae: Vae,
@@ -44,9 +45,9 @@ impl LatentModel {
     ) -> Self {
         LatentModel {
             vae_config,
-            vae: vae.no_grad(),
+            vae: vae.freeze(),
             denoiser_config,
-            denoiser: denoiser.no_grad(),
+            denoiser: denoiser.freeze(),
             device,
         }
     }

@@ -3,6 +3,7 @@
 mod bench;
 mod data_prepare;
 mod data_synth;
+mod demo;
 mod eval;
 pub mod reconstruct;
 mod render;
@@ -18,6 +19,7 @@ use crate::cli::{Cli, Command, DataCommand, TrainCommand};
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Bench(args) => bench::run(&args),
+        Command::Demo(args) => demo::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Data(DataCommand::Prepare(args)) => data_prepare::run(&args),
         Command::Data(DataCommand::Synth(args)) => data_synth::run(&args),

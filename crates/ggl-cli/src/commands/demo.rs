@@ -1,0 +1,156 @@
+use std::process::ExitCode;
+use std::time::Instant;
+
+use ggl_core::io::{Shape, write_bytes_atomically, write_mesh, write_point_cloud};
+use ggl_core::metrics::{MetricsConfig, evaluate_shapes};
+use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
+use ggl_core::rng::derive_seed;
+use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
+use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
+use ggl_model::reconstruct::reconstruct;
+use ggl_model::settings::{Overrides, SamplerKind, paper_config};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+
+use crate::cli::DemoArgs;
+use crate::commands::reconstruct::model;
+
+pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let category: Category = args.category.parse()?;
+    let mode = if args.mode == "sparse" {
+        ScanMode::Sparse
+    } else {
+        ScanMode::Incomplete
+    };
+    let mut cfg = paper_config(
+        mode,
+        SamplerKind::GgLangevin,
+        &Overrides {
+            steps: args.steps,
+            ..Default::default()
+        },
+    )?;
+    cfg.seed = args.seed;
+    cfg.resolution = args.resolution;
+    let model = model(args.model.as_deref())?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.out.display()))?;
+
+    // A shape the model never saw: the test split.
+    let key = ShapeKey {
+        category,
+        split: Split::Test,
+        seed: 0,
+        index: args.index,
+    };
+    let t = Instant::now();
+    let shape = synthesize(&key, &SynthConfig::default())?;
+    let synth_s = t.elapsed().as_secs_f64();
+    let (scan, record) = scan_mesh(
+        &shape.mesh,
+        &ScanConfig {
+            mode,
+            ..Default::default()
+        },
+        derive_seed(args.seed, &format!("demo-scan/{}", key.id())),
+    )?;
+    println!(
+        "{}: {} scan, {} points{}",
+        key.id(),
+        args.mode,
+        scan.len(),
+        record.plane.map_or(String::new(), |p| format!(
+            ", {:.0}% of the surface cut away",
+            100.0 * p.surface_fraction_beyond
+        ))
+    );
+
+    let pb = ProgressBar::new(0);
+    pb.set_style(
+        ProgressStyle::with_template(
+            "GG-Langevin [{bar:30}] {pos}/{len} {msg} ({elapsed_precise}, eta {eta})",
+        )?
+        .progress_chars("=> "),
+    );
+    let r = reconstruct(&model, &scan, &cfg, 0, &mut |s| {
+        if s.step % 5 == 0 || s.step == s.steps {
+            pb.set_length(s.steps as u64);
+            pb.set_position(s.step as u64);
+            pb.set_message(format!("loss {:.4} sigma {:.3}", s.loss, s.sigma));
+        }
+    })?;
+    pb.finish_and_clear();
+
+    let metrics = MetricsConfig::default();
+    let m = evaluate_shapes(
+        &Shape::Mesh(r.mesh.clone()),
+        &Shape::Mesh(shape.mesh.clone()),
+        &metrics,
+    )?;
+    let o = |name: &str| args.out.join(name);
+    write_point_cloud(&o("scan.ply"), &scan)?;
+    write_mesh(&o("mesh.ply"), &r.mesh)?;
+    write_mesh(&o("ground_truth.ply"), &shape.mesh)?;
+    let panels = vec![
+        Panel {
+            label: format!("{} scan", args.mode),
+            items: vec![Drawable::Points(&scan, [230, 120, 40])],
+        },
+        Panel {
+            label: "GG-Langevin".into(),
+            items: vec![Drawable::Mesh(&r.mesh, [150, 175, 210])],
+        },
+        Panel {
+            label: "ground truth".into(),
+            items: vec![Drawable::Mesh(&shape.mesh, [140, 190, 140])],
+        },
+    ];
+    render_panels(
+        &panels,
+        &RenderConfig {
+            size: 320,
+            views: 2,
+            ..Default::default()
+        },
+    )
+    .write_png(&o("demo.png"))?;
+    let total = started.elapsed().as_secs_f64();
+    let report = json!({
+        "shape": key.id(),
+        "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
+        "scan": record,
+        "settings": cfg,
+        "seed": args.seed,
+        "metrics": {
+            "cd_x100": m.cd_x100,
+            "ca_deg": m.ca_deg,
+            "fscore": m.fscore,
+            "samples": metrics.samples,
+        },
+        "mesh": { "vertices": r.mesh.vertices.len(), "triangles": r.mesh.triangles.len() },
+        "meshing": r.meshing,
+        "timings": { "synth_s": synth_s, "stages": r.timings, "total_s": total },
+        "loss_trace": r.trace,
+    });
+    write_bytes_atomically(
+        &o("report.json"),
+        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
+    )?;
+    println!(
+        "CD x100 {:.3}  CA {} deg  F@0.02 {:.3}",
+        m.cd_x100,
+        m.ca_deg.map_or("n/a".into(), |a| format!("{a:.2}")),
+        m.fscore
+    );
+    println!(
+        "wrote scan.ply, mesh.ply, ground_truth.ply, report.json and demo.png to {} in {:.0} s \
+         (sampling {:.0} s at {:.3} s/step, meshing {:.1} s)",
+        args.out.display(),
+        total,
+        r.timings.sample_s,
+        r.timings.per_step_s,
+        r.timings.mesh_s
+    );
+    Ok(ExitCode::SUCCESS)
+}
