@@ -170,7 +170,7 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
         0.1f32
     );
     assert_eq!(r["samples"].as_array().unwrap().len(), 2);
-    assert!(r["samples"][0]["loss_trace"].as_array().unwrap().len() >= 1);
+    assert!(!r["samples"][0]["loss_trace"].as_array().unwrap().is_empty());
     assert!(r["samples"][0]["timings"]["per_step_s"].as_f64().unwrap() > 0.0);
     // Same seed, same output.
     let again = dir.path().join("again.ply");

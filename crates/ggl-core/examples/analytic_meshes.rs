@@ -19,12 +19,15 @@ fn rounded_box(p: &Point3) -> Real {
     q.sup(&Vector3::zeros()).norm() + q.max().min(0.0) - 0.1
 }
 
+/// A signed distance function.
+type Field = fn(&Point3) -> Real;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let out = PathBuf::from(args.next().ok_or("usage: analytic_meshes OUT_DIR [RES]")?);
     let res: usize = args.next().map(|s| s.parse()).transpose()?.unwrap_or(64);
     std::fs::create_dir_all(&out)?;
-    let shapes: [(&str, fn(&Point3) -> Real); 2] = [("torus", torus), ("rounded_box", rounded_box)];
+    let shapes: [(&str, Field); 2] = [("torus", torus), ("rounded_box", rounded_box)];
     for (name, f) in shapes {
         let oracle = move |pts: &[Point3]| -> Vec<Real> { pts.iter().map(f).collect() };
         let config = HierarchicalConfig {

@@ -12,7 +12,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     if args.samples == 0 {
         anyhow::bail!("--samples must be at least 1");
     }
-    if !(args.fscore_threshold > 0.0) {
+    if args.fscore_threshold.is_nan() || args.fscore_threshold <= 0.0 {
         anyhow::bail!("--fscore-threshold must be positive");
     }
     let pred = read_shape(&args.pred)?;
