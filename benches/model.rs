@@ -13,8 +13,13 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ggl_core::math::Point3;
 use ggl_core::rng::seeded;
 use ggl_core::sampler::{GgLangevinConfig, IgrConfig, IgrGuidance, gg_langevin};
+use ggl_core::scan::{ScanConfig, scan_mesh};
+use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
+use ggl_model::default_model;
 use ggl_model::denoiser::{Denoiser, DenoiserConfig};
 use ggl_model::latent::LatentModel;
+use ggl_model::reconstruct::{initial_latent, mesh_latent};
+use ggl_model::settings::{Overrides, SamplerKind, ScanMode, paper_config};
 use ggl_model::vae::testing::randomise_sdf_head;
 use ggl_model::vae::{Vae, VaeConfig};
 use rand::RngExt;
@@ -117,13 +122,13 @@ fn bench(c: &mut Criterion) {
 
     // One whole GG-Langevin step through the sampler traits: scan points and eikonal points
     // drawn, IGR loss and gradient, noise, half-denoising, Adam.
-    let lm = LatentModel {
-        vae_config: vc.clone(),
-        vae: randomise_sdf_head(Vae::new(&vc, &ad), 1),
-        denoiser_config: dc.clone(),
-        denoiser: Denoiser::new(&dc, &ad),
-        device: ad.clone(),
-    };
+    let lm = LatentModel::new(
+        vc.clone(),
+        randomise_sdf_head(Vae::new(&vc, &ad), 1),
+        dc.clone(),
+        Denoiser::new(&dc, &ad),
+        ad.clone(),
+    );
     let scan: Vec<Point3> = uniform(4000 * 3, 11)
         .chunks(3)
         .map(|c| Point3::new(c[0], c[1], c[2]) * 0.8)
@@ -145,5 +150,49 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The model built into ggl, on a sparse scan of a held-out chair: one GG-Langevin step at
+/// the paper's sparse settings, and meshing the encoder's latent (decoder tokens once,
+/// hierarchical marching cubes) at 128^3 and 256^3.
+fn bench_embedded(c: &mut Criterion) {
+    let ad = Device::flex().autodiff();
+    let model = default_model(&ad).expect("embedded model");
+    let key = ShapeKey {
+        category: Category::Chair,
+        split: Split::Test,
+        seed: 0,
+        index: 0,
+    };
+    let chair = synthesize(&key, &SynthConfig { resolution: 128 }).expect("chair");
+    let (scan, _) = scan_mesh(&chair.mesh, &ScanConfig::default(), 1).expect("scan");
+    let mut cfg = paper_config(
+        ScanMode::Sparse,
+        SamplerKind::GgLangevin,
+        &Overrides::default(),
+    )
+    .expect("settings");
+    cfg.seed = 2;
+    let (_, points, u0, mut rng) = initial_latent(&model, &scan, &cfg, 0).expect("encoding");
+    let guidance = IgrGuidance {
+        model: &model,
+        scan: &points,
+        config: cfg.igr,
+    };
+    let one_step = GgLangevinConfig {
+        steps: 1,
+        ..GgLangevinConfig::sparse()
+    };
+    let mut g = c.benchmark_group("embedded_model");
+    g.sample_size(10);
+    g.bench_function("gg_langevin_step", |b| {
+        b.iter(|| gg_langevin(&model, &guidance, &u0, &one_step, &mut rng, &mut |_| {}))
+    });
+    for res in [128, 256] {
+        g.bench_function(format!("mesh_extraction_{res}"), |b| {
+            b.iter(|| mesh_latent(&model, &u0, res).expect("surface"))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_embedded);
 criterion_main!(benches);
