@@ -329,7 +329,7 @@ pub struct BenchArgs {
     /// Output folder; an interrupted run resumes from it.
     #[arg(long, default_value = "bench")]
     pub out: PathBuf,
-    /// Sampler steps instead of the paper's (for every iterative sampler).
+    /// Steps of GG-Langevin, MAP and DAPS (in all) instead of the paper's; DPS keeps its 500.
     #[arg(long)]
     pub steps: Option<usize>,
     /// Base seed of scans and samplers.

@@ -98,7 +98,8 @@ pub struct BenchConfig {
     pub input: BenchInput,
     /// The rows.
     pub methods: Vec<Method>,
-    /// The user's overrides of the paper's settings (steps and so on), the same for all.
+    /// The user's overrides of the paper's settings, the same for all samplers (except that
+    /// DPS keeps its 500 steps).
     pub overrides: Overrides,
     /// Base seed of scans and samplers.
     pub seed: u64,
@@ -274,7 +275,12 @@ pub fn run_case(
     let mesh = match method {
         Method::Sphere => sphere(cloud, cfg.resolution),
         Method::Sampler(kind) => {
-            paper_config(cfg.input.settings(), kind, &cfg.overrides).and_then(|mut rc| {
+            // DPS's 500 steps are its noise schedule rather than a budget: keep them.
+            let overrides = Overrides {
+                steps: cfg.overrides.steps.filter(|_| kind != SamplerKind::Dps),
+                ..cfg.overrides
+            };
+            paper_config(cfg.input.settings(), kind, &overrides).and_then(|mut rc| {
                 rc.seed = derive_seed(cfg.seed, &format!("bench-sampler/{}", shape.id));
                 rc.resolution = cfg.resolution;
                 let r = reconstruct(model, cloud, &rc, 0, &mut |_| {})?;
