@@ -9,11 +9,11 @@ use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use ggl_model::reconstruct::reconstruct;
 use ggl_model::settings::{Overrides, SamplerKind, paper_config};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 use crate::cli::DemoArgs;
 use crate::commands::reconstruct::model;
+use crate::progress::{show_step, steps_bar};
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
@@ -66,20 +66,8 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         ))
     );
 
-    let pb = ProgressBar::new(0);
-    pb.set_style(
-        ProgressStyle::with_template(
-            "GG-Langevin [{bar:30}] {pos}/{len} {msg} ({elapsed_precise}, eta {eta})",
-        )?
-        .progress_chars("=> "),
-    );
-    let r = reconstruct(&model, &scan, &cfg, 0, &mut |s| {
-        if s.step % 5 == 0 || s.step == s.steps {
-            pb.set_length(s.steps as u64);
-            pb.set_position(s.step as u64);
-            pb.set_message(format!("loss {:.4} sigma {:.3}", s.loss, s.sigma));
-        }
-    })?;
+    let pb = steps_bar("GG-Langevin");
+    let r = reconstruct(&model, &scan, &cfg, 0, &mut |s| show_step(&pb, s))?;
     pb.finish_and_clear();
 
     let metrics = MetricsConfig::default();

@@ -13,10 +13,10 @@ use ggl_model::reconstruct::{
     InputFrame, ReconstructConfig, input_frame, load_model, reconstruct, vertex_spread,
 };
 use ggl_model::settings::{Overrides, ScanMode, paper_config};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 use crate::cli::ReconstructArgs;
+use crate::progress::{show_step, steps_bar};
 
 /// The paper's settings for the schedule, with the user's overrides.
 fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
@@ -81,26 +81,13 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
     let mut results = Vec::new();
     for k in 0..cfg.samples {
-        let pb = ProgressBar::new(0);
-        pb.set_style(
-            ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed_precise}, eta {eta})",
-            )?
-            .progress_chars("=> "),
-        );
-        pb.set_prefix(if cfg.samples > 1 {
+        let pb = steps_bar(&if cfg.samples > 1 {
             format!("sample {}/{}", k + 1, cfg.samples)
         } else {
             "sampling".into()
         });
-        let r = reconstruct(&model, &cloud, &cfg, k, &mut |s| {
-            if s.step % 5 == 0 || s.step == s.steps {
-                pb.set_length(s.steps as u64);
-                pb.set_position(s.step as u64);
-                pb.set_message(format!("loss {:.4} sigma {:.3}", s.loss, s.sigma));
-            }
-        })
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+        let r = reconstruct(&model, &cloud, &cfg, k, &mut |s| show_step(&pb, s))
+            .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
         pb.finish_and_clear();
         results.push(r);
     }
