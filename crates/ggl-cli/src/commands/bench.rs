@@ -63,7 +63,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let results = run_bench(&model, &shapes, &cfg, &args.out, &|done, total, r| {
         pb.set_length(total as u64);
         pb.set_position(done as u64);
-        pb.println(format!(
+        let line = format!(
             "{:<28} {:<12} {}",
             r.id,
             r.method,
@@ -76,7 +76,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
                 ),
                 _ => String::new(),
             }
-        ));
+        );
+        // Without a terminal (a background run) the bar is hidden: log plain lines.
+        if pb.is_hidden() {
+            eprintln!("[{done}/{total}] {line}");
+        } else {
+            pb.println(line);
+        }
     })?;
     pb.finish_and_clear();
     let summary = summarize(&results, &cfg);
