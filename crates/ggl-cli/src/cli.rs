@@ -332,6 +332,10 @@ pub struct BenchArgs {
     /// Steps of GG-Langevin, MAP and DAPS (in all) instead of the paper's; DPS keeps its 500.
     #[arg(long)]
     pub steps: Option<usize>,
+    /// Weight of the eikonal term instead of the paper's (sparse 0.1, incomplete 0.01), for
+    /// every sampler.
+    #[arg(long)]
+    pub lambda: Option<f32>,
     /// Base seed of scans and samplers.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -74,6 +74,13 @@ impl FromStr for SamplerKind {
     }
 }
 
+/// The weight xi of MAP's latent penalty `xi |u|^2`, which the paper does not give. The prior's
+/// latents `u` have unit variance, so `|u|^2` is about the latent length (512 for the built-in
+/// model) and this makes the penalty about 0.005, the size of the surface term of a good fit. At
+/// 1e-3 the penalty outweighed the loss a hundredfold and pulled every latent towards zero (its
+/// surface shrank or vanished on all test shapes tried).
+pub const MAP_XI: f32 = 1e-5;
+
 /// What a user may override; `None` keeps the paper's value.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Overrides {
@@ -144,7 +151,7 @@ pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<
         SamplerKind::Map => Sampler::Map(MapConfig {
             steps,
             lr,
-            xi: 1e-3,
+            xi: MAP_XI,
         }),
         SamplerKind::Dps => Sampler::Dps(DpsConfig {
             steps: o.steps.unwrap_or(500),

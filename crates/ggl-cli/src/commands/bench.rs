@@ -40,6 +40,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         methods,
         overrides: Overrides {
             steps: args.steps,
+            lambda: args.lambda,
             ..Default::default()
         },
         seed: args.seed,
@@ -91,9 +92,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "## {} inputs: {} shapes, {}\n\n{}\n### Averaged over the categories\n\n{}",
         input.name(),
         shapes.len(),
-        cfg.overrides
-            .steps
-            .map_or("the paper's step counts".into(), |s| format!("{s} steps")),
+        match (cfg.overrides.steps, cfg.overrides.lambda) {
+            (None, None) => "the paper's settings".to_string(),
+            (steps, lambda) => format!(
+                "the paper's settings except{}{}",
+                steps.map_or(String::new(), |s| format!(" {s} steps (DPS: 500)")),
+                lambda.map_or(String::new(), |l| format!(" lambda {l}"))
+            ),
+        },
         summary.table_markdown(),
         summary.average_markdown()
     );
