@@ -370,6 +370,9 @@ pub struct DemoArgs {
     /// Sampler steps instead of the paper's.
     #[arg(long)]
     pub steps: Option<usize>,
+    /// Weight of the eikonal term instead of the paper's (incomplete 0.01, sparse 0.1).
+    #[arg(long)]
+    pub lambda: Option<f32>,
     /// Seed of the scan and the sampler.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

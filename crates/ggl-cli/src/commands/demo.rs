@@ -28,6 +28,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         SamplerKind::GgLangevin,
         &Overrides {
             steps: args.steps,
+            lambda: args.lambda,
             ..Default::default()
         },
     )?;
