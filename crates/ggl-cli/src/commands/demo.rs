@@ -27,8 +27,8 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         mode,
         SamplerKind::GgLangevin,
         &Overrides {
-            steps: args.steps,
-            lambda: args.lambda,
+            steps: Some(args.steps),
+            lambda: Some(args.lambda),
             ..Default::default()
         },
     )?;
