@@ -16,6 +16,24 @@ fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// One held-out shape of `category` (or of each, with `all`) at 64^3 into `data`.
+fn synth_test(data: &Path, category: &str) {
+    let (o, _, stderr) = run(ggl()
+        .args([
+            "data",
+            "synth",
+            "--count",
+            "1",
+            "--split",
+            "test",
+            "--resolution",
+            "64",
+        ])
+        .args(["--category", category, "--out"])
+        .arg(data));
+    assert!(o.status.success(), "{stderr}");
+}
+
 #[test]
 fn demo_writes_scan_mesh_report_and_picture() {
     let dir = tempfile::tempdir().unwrap();
@@ -102,20 +120,7 @@ fn sample_draws_shapes_from_the_prior() {
 fn reconstruct_without_model_uses_the_built_in_one() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("shapes");
-    let (o, _, stderr) = run(ggl()
-        .args([
-            "data",
-            "synth",
-            "--category",
-            "car",
-            "--count",
-            "1",
-            "--split",
-            "test",
-        ])
-        .args(["--resolution", "64", "--out"])
-        .arg(&data));
-    assert!(o.status.success(), "{stderr}");
+    synth_test(&data, "car");
     let mesh = read_mesh(&data.join("car/car-test-s0-00000.ply")).unwrap();
     let cloud = sample_surface(&mesh, 3000, &mut seeded(1)).unwrap();
     let input = dir.path().join("car.xyz");
@@ -141,20 +146,7 @@ fn reconstruct_without_model_uses_the_built_in_one() {
 fn bench_tabulates_resumes_and_reads_the_authors_layout() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("test");
-    let (o, _, stderr) = run(ggl()
-        .args([
-            "data",
-            "synth",
-            "--category",
-            "all",
-            "--count",
-            "1",
-            "--split",
-            "test",
-        ])
-        .args(["--resolution", "64", "--out"])
-        .arg(&data));
-    assert!(o.status.success(), "{stderr}");
+    synth_test(&data, "all");
     let out = dir.path().join("bench");
     let bench = |extra: &[&str]| {
         let mut c = ggl();
