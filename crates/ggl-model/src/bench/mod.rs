@@ -19,6 +19,7 @@ use ggl_core::marching_cubes::{GridSpec, extract_dense};
 use ggl_core::math::{Point3, Real};
 use ggl_core::metrics::{chamfer, sample_for_metrics};
 use ggl_core::rng::{derive_seed, seeded};
+use ggl_core::sampling::sample_surface;
 use ggl_core::scan::{ScanConfig, scan_mesh};
 use ggl_core::{Normalization, PointCloud, TriMesh};
 use serde::{Deserialize, Serialize};
@@ -211,7 +212,7 @@ pub fn input_cloud(
     let cloud = match cfg.input {
         BenchInput::Clean => {
             let mut rng = seeded(seed);
-            let c = ggl_core::sampling::sample_surface(mesh, cfg.clean_points, &mut rng)?;
+            let c = sample_surface(mesh, cfg.clean_points, &mut rng)?;
             PointCloud::new(c.points, None)?
         }
         other => {
@@ -242,20 +243,30 @@ fn sphere(cloud: &PointCloud, resolution: usize) -> Result<TriMesh> {
     Ok(mesh.denormalized(&frame))
 }
 
-fn metric_points(gt: &GroundTruth, n: usize, seed: u64) -> Result<PointCloud> {
-    Ok(match gt {
-        GroundTruth::Mesh(m) => sample_for_metrics(&Shape::Mesh(m.clone()), n, seed)?,
+fn metrics_seed(shape: &BenchShape, cfg: &BenchConfig) -> u64 {
+    derive_seed(cfg.seed, &format!("bench-metrics/{}", shape.id))
+}
+
+/// The ground truth's side of the metrics, the same for every method of a shape.
+pub fn ground_truth_points(shape: &BenchShape, cfg: &BenchConfig) -> Result<PointCloud> {
+    let (n, seed) = (
+        cfg.metric_points,
+        derive_seed(metrics_seed(shape, cfg), "gt"),
+    );
+    Ok(match &shape.gt {
+        GroundTruth::Mesh(m) => sample_surface(m, n, &mut seeded(seed))?,
         GroundTruth::Points(c) => {
             sample_for_metrics(&Shape::Points(c.clone()), n.min(c.len()), seed)?
         }
     })
 }
 
-/// Run one case (no files).
+/// Run one case (no files). `gt` is [`ground_truth_points`] of the shape, or why it failed.
 pub fn run_case(
     model: &LatentModel,
     shape: &BenchShape,
     cloud: &PointCloud,
+    gt: std::result::Result<&PointCloud, &str>,
     method: Method,
     cfg: &BenchConfig,
 ) -> (CaseResult, Option<TriMesh>) {
@@ -297,16 +308,11 @@ pub fn run_case(
             return (result, None);
         }
     };
-    let seed = derive_seed(cfg.seed, &format!("bench-metrics/{}", shape.id));
-    let metrics = sample_for_metrics(
-        &Shape::Mesh(mesh.clone()),
-        cfg.metric_points,
-        derive_seed(seed, "pred"),
-    )
-    .map_err(ModelError::from)
-    .and_then(|p| {
-        let g = metric_points(&shape.gt, cfg.metric_points, derive_seed(seed, "gt"))?;
-        Ok(chamfer(&p, &g, 0.02 * frame_size(&g))?)
+    let pred_seed = derive_seed(metrics_seed(shape, cfg), "pred");
+    let metrics = gt.map_err(str::to_string).and_then(|g| {
+        let p = sample_surface(&mesh, cfg.metric_points, &mut seeded(pred_seed))
+            .map_err(|e| e.to_string())?;
+        chamfer(&p, g, 0.02 * frame_size(g)).map_err(|e| e.to_string())
     });
     match metrics {
         Ok(m) => {
@@ -314,7 +320,7 @@ pub fn run_case(
             result.ca_deg = m.ca_deg;
             result.fscore = Some(m.fscore);
         }
-        Err(e) => result.error = Some(e.to_string()),
+        Err(e) => result.error = Some(e),
     }
     (result, Some(mesh))
 }
@@ -354,6 +360,7 @@ pub fn run_bench(
             let shape = &shapes[i];
             let outcome = (|| -> Result<()> {
                 let mut cloud: Option<PointCloud> = None;
+                let mut gt: Option<std::result::Result<PointCloud, String>> = None;
                 for &method in &cfg.methods {
                     let case_path = layout.case(&shape.id, method);
                     let result = if let Some(r) = read_case(&case_path)? {
@@ -370,7 +377,17 @@ pub fn run_bench(
                                 c.len()
                             )));
                         }
-                        let (r, mesh) = run_case(model, shape, c, method, cfg);
+                        let g = gt.get_or_insert_with(|| {
+                            ground_truth_points(shape, cfg).map_err(|e| e.to_string())
+                        });
+                        let (r, mesh) = run_case(
+                            model,
+                            shape,
+                            c,
+                            g.as_ref().map_err(|e| e.as_str()),
+                            method,
+                            cfg,
+                        );
                         if let Some(m) = mesh {
                             let p = layout.mesh(&shape.id, method);
                             mkdirs(&p)?;

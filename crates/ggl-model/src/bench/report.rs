@@ -200,24 +200,22 @@ pub fn grid_picture(
     cfg: &BenchConfig,
     count: usize,
 ) -> Result<Image> {
-    let mut picked: Vec<&BenchShape> = Vec::new();
-    for round in 0.. {
-        let before = picked.len();
-        let mut seen: Vec<&str> = Vec::new();
-        for s in shapes {
-            if picked.len() >= count {
-                break;
-            }
-            let k = seen.iter().filter(|c| **c == s.category).count();
-            seen.push(&s.category);
-            if k == round {
-                picked.push(s);
-            }
-        }
-        if picked.len() >= count || picked.len() == before {
-            break;
-        }
-    }
+    // Each shape's rank within its category; the first of each category come first.
+    let mut ranked: Vec<(usize, &BenchShape)> = shapes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            (
+                shapes[..i]
+                    .iter()
+                    .filter(|o| o.category == s.category)
+                    .count(),
+                s,
+            )
+        })
+        .collect();
+    ranked.sort_by_key(|(rank, _)| *rank);
+    let picked: Vec<&BenchShape> = ranked.into_iter().take(count).map(|(_, s)| s).collect();
     let mut inputs = Vec::new();
     let mut meshes = Vec::new();
     for s in &picked {
