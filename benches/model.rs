@@ -2,6 +2,7 @@
 //! step, and the decoder call at the heart of every GG-Langevin step (SDF + exact spatial
 //! gradient + backward to the latent on 2.5k query points).
 
+use burn::module::Module;
 use burn::optim::{AdamWConfig, GradientsParams};
 use mimalloc::MiMalloc;
 
@@ -41,8 +42,9 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
 
     // The decoder call of one GG-Langevin step: token part, SDF at 1024 scan points, SDF and
-    // gradient at 1524 eikonal points, loss, backward to z.
-    let vae = randomise_sdf_head(Vae::new(&vc, &ad), 1);
+    // gradient at 1524 eikonal points, loss, backward to z; in one graph on one thread, the
+    // weights frozen as in sampling.
+    let vae = randomise_sdf_head(Vae::new(&vc, &ad), 1).freeze();
     let z0 = uniform(vc.latent_len(), 2);
     let scan = uniform(1024 * 3, 3);
     let eik = uniform(1524 * 3, 4);

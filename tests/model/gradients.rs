@@ -124,3 +124,141 @@ fn eikonal_gradient_in_the_latent_matches_central_differences() {
         "largest difference {worst} against a gradient scale {scale}"
     );
 }
+
+/// The IGR loss of the sampling model, differentiated in parts on several threads: the same
+/// loss and gradient as one graph over all points, and a gradient that matches central
+/// differences of the loss.
+#[test]
+fn igr_loss_in_parts_matches_one_graph_and_finite_differences() {
+    use ggl_core::math::Point3;
+    use ggl_core::sampler::{LatentSdf, LossWeights};
+    use ggl_model::denoiser::{Denoiser, DenoiserConfig};
+    use ggl_model::latent::LatentModel;
+
+    let ad = Device::flex().autodiff();
+    let dc = DenoiserConfig {
+        tokens: 8,
+        channels: 4,
+        width: 16,
+        heads: 2,
+        blocks: 1,
+        noise_embedding: 8,
+        latent_scale: 1.3,
+        ..Default::default()
+    };
+    let model = LatentModel::new(
+        tiny(),
+        vae(&ad),
+        dc.clone(),
+        Denoiser::new(&dc, &ad),
+        ad.clone(),
+    );
+    let pts = |n: usize, phase: f32| -> Vec<Point3> {
+        (0..n)
+            .map(|i| {
+                let t = i as f32 + phase;
+                Point3::new(
+                    (t * 0.71).cos() * 0.8,
+                    (t * 1.3).sin() * 0.7,
+                    (t * 0.37).cos() * 0.6,
+                )
+            })
+            .collect()
+    };
+    // Odd sizes, so that the parts are uneven.
+    let (surface, eikonal, uniform) = (pts(37, 0.0), pts(51, 0.5), pts(25, 0.25));
+    let w = LossWeights {
+        lambda: 0.1,
+        mu: 0.05,
+        alpha: 10.0,
+    };
+    let u: Vec<f32> = (0..8 * 4).map(|i| ((i as f32) * 0.37).sin()).collect();
+    let l = model.igr_loss(&u, &surface, &eikonal, &uniform, &w);
+
+    // One graph over all points.
+    let to3 = |p: &[Point3]| {
+        let flat: Vec<f32> = p.iter().flat_map(|q| [q.x, q.y, q.z]).collect();
+        tensor3(flat, [1, p.len(), 3], &ad)
+    };
+    let x = tensor3(u.clone(), [1, 8, 4], &ad).require_grad();
+    let tokens = model.vae.decode_tokens(x.clone().mul_scalar(1.3));
+    let surf = model.vae.sdf(&tokens, to3(&surface)).abs().mean();
+    let (_, g) = model.vae.sdf_with_gradient(&tokens, to3(&eikonal));
+    let eik = (g
+        .powi_scalar(2)
+        .sum_dim(2)
+        .add_scalar(1e-12)
+        .sqrt()
+        .sub_scalar(1.0))
+    .powi_scalar(2)
+    .mean();
+    let area = model
+        .vae
+        .sdf(&tokens, to3(&uniform))
+        .abs()
+        .mul_scalar(-w.alpha)
+        .exp()
+        .mean();
+    let loss = surf.clone()
+        + eik.clone().mul_scalar(w.lambda)
+        + area.mul_scalar(w.mu * 8.0 * w.alpha / 2.0);
+    let grads = loss.clone().backward();
+    let gx = x
+        .grad(&grads)
+        .unwrap()
+        .into_data()
+        .try_to_vec::<f32>()
+        .unwrap();
+    let scalar = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().unwrap()[0];
+    let (loss, surf, eik) = (scalar(loss), scalar(surf), scalar(eik));
+    eprintln!("loss in parts {} / one graph {loss}", l.loss);
+    assert!((l.loss - loss).abs() <= 1e-5 * loss.abs().max(1.0));
+    assert!((l.surface - surf).abs() <= 1e-5 * surf.abs().max(1.0));
+    assert!((l.eikonal - eik).abs() <= 1e-5 * eik.abs().max(1.0));
+    let scale = gx.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-4, "gradient is trivially small ({scale})");
+    let worst = l
+        .gradient
+        .iter()
+        .zip(&gx)
+        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        worst <= 1e-4 * scale,
+        "parts differ from one graph by {worst}"
+    );
+
+    // Central differences of the loss in parts.
+    let h = 1e-2;
+    let mut fd_worst: f32 = 0.0;
+    for i in (0..u.len()).step_by(5) {
+        let at = |s: f32| {
+            let mut v = u.clone();
+            v[i] += s;
+            model.igr_loss(&v, &surface, &eikonal, &uniform, &w).loss
+        };
+        let fd = (at(h) - at(-h)) / (2.0 * h);
+        fd_worst = fd_worst.max((fd - l.gradient[i]).abs());
+    }
+    eprintln!("d igr/du: largest difference {fd_worst:.2e}, gradient scale {scale:.3}");
+    assert!(
+        fd_worst < 3e-2 * scale,
+        "finite differences differ by {fd_worst}"
+    );
+
+    // A part may be empty (one surface point for two parts): the loss still adds up.
+    let one = model.igr_loss(
+        &u,
+        &surface[..1],
+        &eikonal,
+        &[],
+        &LossWeights { mu: 0.0, ..w },
+    );
+    let direct = model.vae.sdf(
+        &model
+            .vae
+            .decode_tokens(tensor3(u.clone(), [1, 8, 4], &ad).mul_scalar(1.3)),
+        to3(&surface[..1]),
+    );
+    let f0 = direct.into_data().try_to_vec::<f32>().unwrap()[0].abs();
+    assert!((one.surface - f0).abs() <= 1e-5, "{} vs {f0}", one.surface);
+}

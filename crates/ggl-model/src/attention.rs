@@ -93,22 +93,29 @@ impl Attention {
         dx: Tensor<3>,
         kv: &KeysValues,
     ) -> (Tensor<3>, Tensor<3>) {
-        let [b, _, _] = x.dims();
+        let [b, n, _] = x.dims();
         let q = split_heads(self.query.forward(x), self.heads);
         let dq = split_heads(dx.matmul(weight3(&self.query, b)), self.heads);
-        let [_, _, _, d] = q.dims();
+        let [_, h, _, d] = q.dims();
         let scale = 1.0 / (d as f32).sqrt();
         let kt = kv.keys.clone().swap_dims(2, 3);
         let a = softmax(q.matmul(kt.clone()).mul_scalar(scale), 3); // [B, H, N, M]
         let ds = dq.matmul(kt).mul_scalar(scale); // [B, H, 3N, M]
+        let m = ds.dims()[3];
         // d softmax = a * (ds - sum(a * ds)), so d(a v) = (a * ds) v - sum(a * ds) (a v):
-        // no tensor of the full tangent weights is formed.
-        let a3 = Tensor::cat(vec![a.clone(), a.clone(), a.clone()], 2);
-        let ads = a3 * ds; // [B, H, 3N, M]
-        let row = ads.clone().sum_dim(3); // [B, H, 3N, 1]
+        // no tensor of the full tangent weights is formed. The three axes broadcast against
+        // the primal instead of copies of it.
+        let ads = (ds.reshape([b, h, 3, n, m]) * a.clone().unsqueeze_dim::<5>(2)).reshape([
+            b,
+            h,
+            3 * n,
+            m,
+        ]);
+        let row = ads.clone().sum_dim(3).reshape([b, h, 3, n, 1]); // [B, H, 3, N, 1]
         let av = a.matmul(kv.values.clone()); // [B, H, N, d]
-        let av3 = Tensor::cat(vec![av.clone(), av.clone(), av.clone()], 2);
-        let dav = ads.matmul(kv.values.clone()) - row * av3;
+        let dav = ads.matmul(kv.values.clone()).reshape([b, h, 3, n, d])
+            - row * av.clone().unsqueeze_dim::<5>(2);
+        let dav = dav.reshape([b, h, 3 * n, d]);
         let out = self.output.forward(merge_heads(av));
         let dout = merge_heads(dav).matmul(weight3(&self.output, b));
         (out, dout)

@@ -5,6 +5,7 @@ use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::math::{Point3, Real};
 use ggl_core::sampler::{LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
+use rayon::prelude::*;
 
 use crate::denoiser::{Denoiser, DenoiserConfig};
 use crate::vae::{Vae, VaeConfig};
@@ -96,42 +97,72 @@ impl NoisePredictor for LatentModel {
     }
 }
 
-impl LatentSdf for LatentModel {
-    fn latent_len(&self) -> usize {
-        self.vae_config.latent_len()
-    }
+/// The guidance's point sets are split into this many parts, each differentiated on its own
+/// thread (the token part is recomputed per part: it is small next to the query path). A
+/// constant rather than the machine's thread count, so that every machine sums the same
+/// partial gradients in the same order and the same seed gives the same output everywhere.
+pub const GUIDANCE_PARTS: usize = 2;
 
-    fn igr_loss(
+/// Sums (not means) of one part's terms; the totals turn them into means.
+struct PartTotals<'a> {
+    surface: &'a [Point3],
+    eikonal: &'a [Point3],
+    uniform: &'a [Point3],
+}
+
+/// The `k`-th of `parts` contiguous chunks of `p` (empty when `p` is shorter).
+fn chunk(p: &[Point3], k: usize, parts: usize) -> &[Point3] {
+    let n = p.len();
+    &p[n * k / parts..n * (k + 1) / parts]
+}
+
+impl LatentModel {
+    /// One part of the IGR loss, each term divided by the size of its whole point set (so the
+    /// parts add up to the loss), with its gradient in `u`.
+    fn igr_part(
         &self,
         u: &[Real],
-        surface: &[Point3],
-        eikonal: &[Point3],
-        uniform: &[Point3],
+        part: &PartTotals<'_>,
+        totals: [usize; 3],
         w: &LossWeights,
     ) -> LossAndGradient {
         let x = self.latent(u).require_grad();
         let tokens = self.vae.decode_tokens(x.clone().mul_scalar(self.scale()));
-        let surf = self
-            .vae
-            .sdf(&tokens, points3(surface, &self.device))
-            .abs()
-            .mean();
-        let (_, g) = self
-            .vae
-            .sdf_with_gradient(&tokens, points3(eikonal, &self.device));
-        let eik = g
-            .powi_scalar(2)
-            .sum_dim(2)
-            .add_scalar(1e-12)
-            .sqrt()
-            .sub_scalar(1.0)
-            .powi_scalar(2)
-            .mean();
+        let zero = || Tensor::<1>::zeros([1], &self.device);
+        let surf = if part.surface.is_empty() {
+            zero()
+        } else {
+            self.vae
+                .sdf(&tokens, points3(part.surface, &self.device))
+                .abs()
+                .sum()
+                .div_scalar(totals[0].max(1) as Real)
+        };
+        let eik = if part.eikonal.is_empty() {
+            zero()
+        } else {
+            let (_, g) = self
+                .vae
+                .sdf_with_gradient(&tokens, points3(part.eikonal, &self.device));
+            g.powi_scalar(2)
+                .sum_dim(2)
+                .add_scalar(1e-12)
+                .sqrt()
+                .sub_scalar(1.0)
+                .powi_scalar(2)
+                .sum()
+                .div_scalar(totals[1].max(1) as Real)
+        };
         let mut loss = surf.clone() + eik.clone().mul_scalar(w.lambda);
-        if w.mu > 0.0 && !uniform.is_empty() {
+        if w.mu > 0.0 && !part.uniform.is_empty() {
             // Siren's area term: mu |Omega| alpha / 2 E exp(-alpha |f|), |Omega| = 8 for [-1, 1]^3.
-            let f = self.vae.sdf(&tokens, points3(uniform, &self.device));
-            let area = f.abs().mul_scalar(-w.alpha).exp().mean();
+            let f = self.vae.sdf(&tokens, points3(part.uniform, &self.device));
+            let area = f
+                .abs()
+                .mul_scalar(-w.alpha)
+                .exp()
+                .sum()
+                .div_scalar(totals[2].max(1) as Real);
             loss = loss + area.mul_scalar(w.mu * 8.0 * w.alpha / 2.0);
         }
         let grads = loss.backward();
@@ -145,5 +176,52 @@ impl LatentSdf for LatentModel {
             eikonal: to_vec(eik)[0],
             gradient,
         }
+    }
+}
+
+impl LatentSdf for LatentModel {
+    fn latent_len(&self) -> usize {
+        self.vae_config.latent_len()
+    }
+
+    /// The parts of [`GUIDANCE_PARTS`] run on rayon's threads and are summed in a fixed order.
+    fn igr_loss(
+        &self,
+        u: &[Real],
+        surface: &[Point3],
+        eikonal: &[Point3],
+        uniform: &[Point3],
+        w: &LossWeights,
+    ) -> LossAndGradient {
+        let uniform = if w.mu > 0.0 { uniform } else { &[] };
+        let totals = [surface.len(), eikonal.len(), uniform.len()];
+        let parts: Vec<LossAndGradient> = (0..GUIDANCE_PARTS)
+            .into_par_iter()
+            .map(|k| {
+                let part = PartTotals {
+                    surface: chunk(surface, k, GUIDANCE_PARTS),
+                    eikonal: chunk(eikonal, k, GUIDANCE_PARTS),
+                    uniform: chunk(uniform, k, GUIDANCE_PARTS),
+                };
+                self.igr_part(u, &part, totals, w)
+            })
+            .collect();
+        let mut total = LossAndGradient {
+            loss: 0.0,
+            surface: 0.0,
+            eikonal: 0.0,
+            gradient: vec![0.0; u.len()],
+        };
+        for p in parts {
+            total.loss += p.loss;
+            total.surface += p.surface;
+            total.eikonal += p.eikonal;
+            total
+                .gradient
+                .iter_mut()
+                .zip(&p.gradient)
+                .for_each(|(t, g)| *t += g);
+        }
+        total
     }
 }

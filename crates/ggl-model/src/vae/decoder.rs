@@ -62,10 +62,14 @@ impl Vae {
             .add_scalar(LN_EPS))
         .sqrt();
         let normed = centred / std.clone();
-        let std3 = Tensor::cat(vec![std.clone(), std.clone(), std], 1);
-        let normed3 = Tensor::cat(vec![normed.clone(), normed.clone(), normed.clone()], 1);
-        let dc = dh.clone() - dh.mean_dim(2);
-        let dnormed = (dc.clone() - normed3.clone() * (normed3 * dc).mean_dim(2)) / std3;
+        let w = normed.dims()[2];
+        // The three tangent axes broadcast against the primal's statistics.
+        let dh = dh.reshape([b, 3, n, w]);
+        let normed4 = normed.clone().unsqueeze_dim::<4>(1); // [B, 1, N, W]
+        let dc = dh.clone() - dh.mean_dim(3);
+        let dnormed = ((dc.clone() - normed4.clone() * (normed4 * dc).mean_dim(3))
+            / std.unsqueeze_dim::<4>(1))
+        .reshape([b, 3 * n, w]);
         let gamma = self
             .out_norm
             .gamma

@@ -59,8 +59,9 @@ impl SdfOracle for LatentSdf<'_> {
         4_096
     }
 
-    // burn spreads each batch over the threads itself.
+    // The CPU backend runs each batch on one thread: the batches go to rayon's threads
+    // (and come back in order, so the field does not depend on the thread count).
     fn parallel_batches(&self) -> bool {
-        false
+        true
     }
 }
