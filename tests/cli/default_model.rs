@@ -202,7 +202,20 @@ fn bench_tabulates_resumes_and_reads_the_authors_layout() {
         before
     );
     assert_eq!(json(&out.join("sparse/bench.json"))["cases"], doc["cases"]);
+    // A folder made before an override existed resumes: the missing field takes its default.
+    let settings = out.join("sparse/settings.json");
+    let mut s = json(&settings);
+    s["overrides"].as_object_mut().unwrap().remove("smooth");
+    std::fs::write(&settings, serde_json::to_string(&s).unwrap()).unwrap();
+    let (o, _, stderr) = bench(&["--steps", "3"]);
+    assert!(o.status.success(), "{stderr}");
+    assert_eq!(
+        std::fs::metadata(&map_case).unwrap().modified().unwrap(),
+        before
+    );
     // Other settings in the same folder are refused.
+    let (o, _, stderr) = bench(&["--steps", "3", "--smooth", "2"]);
+    assert_clean_failure(&o, &stderr, "other settings");
     let (o, _, stderr) = bench(&["--steps", "4"]);
     assert_clean_failure(&o, &stderr, "other settings");
 

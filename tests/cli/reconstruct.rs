@@ -60,6 +60,7 @@ fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
         resolution: 24,
         encoder_points: 2048,
         frame: InputFrame::Auto,
+        smooth_iterations: 0,
     };
     let (_, _, u0, _) = initial_latent(
         &lm,
@@ -169,6 +170,7 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
         r["settings"]["igr"]["lambda"].as_f64().unwrap() as f32,
         0.1f32
     );
+    assert_eq!(r["settings"]["sampler"]["final_denoise"], false);
     assert_eq!(r["samples"].as_array().unwrap().len(), 2);
     assert!(!r["samples"][0]["loss_trace"].as_array().unwrap().is_empty());
     assert!(r["samples"][0]["timings"]["per_step_s"].as_f64().unwrap() > 0.0);
@@ -185,6 +187,52 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
         std::fs::read(&again).unwrap() == std::fs::read(&out_mesh).unwrap(),
         "same seed, different bytes"
     );
+    // The optional final denoising runs and is recorded.
+    let fd_json = dir.path().join("fd.json");
+    let fd_mesh = dir.path().join("fd.ply");
+    let (out, _, stderr) = reconstruct(
+        &scan,
+        &fd_mesh,
+        &dir.path().join("model"),
+        &[
+            "--sigma",
+            "0.0001",
+            "--lr",
+            "0",
+            "--final-denoise",
+            "--json",
+            fd_json.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&fd_json).unwrap()).unwrap();
+    assert_eq!(r["settings"]["sampler"]["final_denoise"], true);
+    // (What it computes is tested in tests/geometry/sampler.rs: with this untrained prior and
+    // sigma, it moves the latent by about sigma^2 |z|, too little to change the mesh.)
+    // Smoothing keeps the triangles and moves the vertices; the report records it.
+    let sm_json = dir.path().join("smooth.json");
+    let sm_mesh = dir.path().join("smooth.ply");
+    let (out, _, stderr) = reconstruct(
+        &scan,
+        &sm_mesh,
+        &dir.path().join("model"),
+        &[
+            "--sigma",
+            "0.0001",
+            "--lr",
+            "0",
+            "--smooth",
+            "5",
+            "--json",
+            sm_json.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{stderr}");
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&sm_json).unwrap()).unwrap();
+    assert_eq!(r["settings"]["smooth_iterations"], 5);
+    let (raw, smooth) = (read_mesh(&again).unwrap(), read_mesh(&sm_mesh).unwrap());
+    assert_eq!(raw.triangles, smooth.triangles);
+    assert!(raw.vertices != smooth.vertices, "smoothing moved nothing");
     // Every sampler runs. Those that move the latent may leave this untrained field without a
     // surface: then they must say so cleanly.
     for s in ["map", "dps", "daps", "encoder"] {
@@ -252,5 +300,12 @@ fn reconstruct_rejects_bad_clouds_and_models_and_writes_nothing() {
         .arg("--output")
         .arg(&out_mesh));
     assert_clean_failure(&out, &stderr, "cosine schedule only");
+    let (out, _, stderr) = reconstruct(
+        &cloud,
+        &out_mesh,
+        &m,
+        &["--sampler", "map", "--final-denoise"],
+    );
+    assert_clean_failure(&out, &stderr, "gg-langevin sampler only");
     assert!(!out_mesh.exists());
 }

@@ -9,4 +9,5 @@ mod sampling;
 mod scan;
 mod sdf;
 mod shapes;
+mod smoothing;
 mod synth;

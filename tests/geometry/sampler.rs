@@ -109,6 +109,7 @@ fn half_denoising_langevin_samples_the_prior() {
         schedule: SigmaSchedule::Constant { sigma: 0.15 },
         lr: 0.0,
         guidance_step: GuidanceStep::Sgd,
+        final_denoise: false,
     };
     let (z, _) = gg_langevin(
         &ExactDenoiser(0),
@@ -132,6 +133,7 @@ fn gg_langevin_samples_the_product_with_the_guidance() {
         schedule: SigmaSchedule::Constant { sigma },
         lr,
         guidance_step: GuidanceStep::Sgd,
+        final_denoise: false,
     };
     let (z, _) = gg_langevin(
         &ExactDenoiser(0),
@@ -153,6 +155,48 @@ fn gg_langevin_samples_the_product_with_the_guidance() {
         total_variation(&z, density) > 0.1,
         "the guidance must move the samples"
     );
+}
+
+#[test]
+fn final_denoise_moves_the_last_latent_to_the_posterior_mean() {
+    let sigma = 0.15f32;
+    let config = |final_denoise| GgLangevinConfig {
+        steps: 200,
+        schedule: SigmaSchedule::Constant { sigma },
+        lr: 0.0,
+        guidance_step: GuidanceStep::Sgd,
+        final_denoise,
+    };
+    let run = |final_denoise| {
+        gg_langevin(
+            &ExactDenoiser(0),
+            &Quadratic(0.0),
+            &chains(5_000, 5),
+            &config(final_denoise),
+            &mut seeded(6),
+            &mut |_| {},
+        )
+        .0
+    };
+    let (raw, denoised) = (run(false), run(true));
+    // The same chain, then one Tweedie step: z - sigma eps_hat(z, sigma) = E[z0 | z].
+    let eps = ExactDenoiser(0).eps_hat(&raw, sigma);
+    for ((r, d), e) in raw.iter().zip(&denoised).zip(&eps) {
+        assert!((r - sigma * e - d).abs() < 1e-5, "{r} {d} {e}");
+    }
+    // Within a mode the posterior mean shrinks the offset by S^2 / (S^2 + sigma^2) = 0.88.
+    let spread = |z: &[Real]| {
+        z.iter()
+            .map(|&x| {
+                let x = x as f64;
+                (x - MU[0]).abs().min((x - MU[1]).abs())
+            })
+            .sum::<f64>()
+            / z.len() as f64
+    };
+    let ratio = spread(&denoised) / spread(&raw);
+    eprintln!("distance to the nearest mode: denoised / raw = {ratio:.3}");
+    assert!(ratio > 0.8 && ratio < 0.95, "ratio {ratio}");
 }
 
 #[test]

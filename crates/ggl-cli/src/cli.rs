@@ -259,6 +259,14 @@ pub struct ReconstructArgs {
     /// Weight of the Siren surface-area term.
     #[arg(long, default_value_t = 0.0)]
     pub mu: f32,
+    /// GG-Langevin only: denoise the last latent once with the prior (z - sigma eps_hat),
+    /// which the paper does not do.
+    #[arg(long)]
+    pub final_denoise: bool,
+    /// Taubin smoothing iterations of the output mesh (lambda 0.5, mu -0.53); 0, the
+    /// default, keeps the marching-cubes mesh as the paper does.
+    #[arg(long, default_value_t = 0)]
+    pub smooth: usize,
     /// Seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -336,6 +344,12 @@ pub struct BenchArgs {
     /// every sampler.
     #[arg(long)]
     pub lambda: Option<f32>,
+    /// Denoise GG-Langevin's last latent once with the prior (not in the paper).
+    #[arg(long)]
+    pub final_denoise: bool,
+    /// Taubin smoothing iterations of every sampler's mesh (not in the paper).
+    #[arg(long, default_value_t = 0)]
+    pub smooth: usize,
     /// Base seed of scans and samplers.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

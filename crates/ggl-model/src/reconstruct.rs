@@ -13,6 +13,7 @@ use ggl_core::sampler::{
     DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, IgrGuidance, MapConfig, StepInfo,
     TracePoint, daps, dps, gg_langevin, map,
 };
+use ggl_core::shape::TaubinConfig;
 use ggl_core::{Normalization, PointCloud, TriMesh};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
@@ -71,6 +72,9 @@ pub struct ReconstructConfig {
     pub encoder_points: usize,
     /// How the input is normalised.
     pub frame: InputFrame,
+    /// Taubin smoothing iterations of the mesh (0: the marching-cubes mesh as is, the paper's).
+    #[serde(default)]
+    pub smooth_iterations: usize,
 }
 
 /// Wall time of each stage.
@@ -276,6 +280,10 @@ pub fn reconstruct(
 
     let t3 = Instant::now();
     let (unit_mesh, meshing) = mesh_latent(model, &u, config.resolution)?;
+    let unit_mesh = unit_mesh.taubin_smoothed(&TaubinConfig {
+        iterations: config.smooth_iterations,
+        ..Default::default()
+    });
     timings.mesh_s = t3.elapsed().as_secs_f64();
     Ok(Reconstruction {
         mesh: unit_mesh.denormalized(&frame),

@@ -96,6 +96,13 @@ pub struct Overrides {
     pub lambda: Option<f32>,
     /// Siren surface-area weight.
     pub mu: Option<f32>,
+    /// Denoise GG-Langevin's last latent once with the prior (not in the paper; see
+    /// [`GgLangevinConfig::final_denoise`]).
+    #[serde(default)]
+    pub final_denoise: bool,
+    /// Taubin smoothing iterations of the output mesh (the paper: none).
+    #[serde(default)]
+    pub smooth: usize,
 }
 
 fn check(name: &str, v: Option<f32>, positive: bool) -> Result<()> {
@@ -146,6 +153,7 @@ pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<
             steps,
             schedule,
             lr,
+            final_denoise: o.final_denoise,
             ..base
         }),
         SamplerKind::Map => Sampler::Map(MapConfig {
@@ -182,5 +190,6 @@ pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<
         resolution: 256,
         encoder_points: 2048,
         frame: InputFrame::Auto,
+        smooth_iterations: o.smooth,
     })
 }

@@ -265,6 +265,7 @@ pub fn compare(prior: &dyn NoisePredictor, mix: &Mixture, run: &ToyRun) -> Compa
         schedule: SigmaSchedule::Constant { sigma },
         lr,
         guidance_step: GuidanceStep::Sgd,
+        final_denoise: false,
     };
     let (plain, _) = gg_langevin(
         prior,

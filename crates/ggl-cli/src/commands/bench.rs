@@ -41,6 +41,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         overrides: Overrides {
             steps: args.steps,
             lambda: args.lambda,
+            final_denoise: args.final_denoise,
+            smooth: args.smooth,
             ..Default::default()
         },
         seed: args.seed,

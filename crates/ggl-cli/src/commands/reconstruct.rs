@@ -32,7 +32,12 @@ fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
         lr: args.lr,
         lambda: args.lambda,
         mu: Some(args.mu),
+        final_denoise: args.final_denoise,
+        smooth: args.smooth,
     };
+    if args.final_denoise && args.sampler != "gg-langevin" {
+        anyhow::bail!("--final-denoise applies to the gg-langevin sampler only");
+    }
     if args.sigma_end.is_some() && mode == ScanMode::Sparse {
         anyhow::bail!("--sigma-end applies to the cosine schedule only");
     }

@@ -27,6 +27,11 @@ pub struct GgLangevinConfig {
     pub lr: Real,
     /// Adam or plain gradient.
     pub guidance_step: GuidanceStep,
+    /// After the last step, replace the latent by the prior's estimate of its clean version,
+    /// `z - sigma eps_hat(z, sigma)` at the last sigma (Tweedie). Not in the paper, which
+    /// decodes the last latent as is; off by default.
+    #[serde(default)]
+    pub final_denoise: bool,
 }
 
 impl GgLangevinConfig {
@@ -37,6 +42,7 @@ impl GgLangevinConfig {
             schedule: SigmaSchedule::Constant { sigma: 0.05 },
             lr: 0.03,
             guidance_step: GuidanceStep::Adam,
+            final_denoise: false,
         }
     }
 
@@ -47,13 +53,15 @@ impl GgLangevinConfig {
             schedule: SigmaSchedule::incomplete(),
             lr: 0.05,
             guidance_step: GuidanceStep::Adam,
+            final_denoise: false,
         }
     }
 }
 
 /// Run GG-Langevin from `z0` (Algorithm 1). Per step: the guidance loss and gradient at `z_k`;
 /// `z~ = z_k + sigma n`; `z_half = z~ - sigma/2 eps_hat(z~, sigma)`; an Adam step from `z_half`
-/// along the guidance gradient only. The last latent is returned as is.
+/// along the guidance gradient only. The last latent is returned as is, or denoised once when
+/// [`GgLangevinConfig::final_denoise`] asks for it.
 pub fn gg_langevin(
     prior: &dyn NoisePredictor,
     guidance: &dyn Guidance,
@@ -97,6 +105,11 @@ pub fn gg_langevin(
             sigma,
             loss: l.loss,
         });
+    }
+    if config.final_denoise && config.steps > 0 {
+        let sigma = config.schedule.sigma(config.steps - 1);
+        let eps = prior.eps_hat(&z, sigma);
+        z.iter_mut().zip(&eps).for_each(|(x, e)| *x -= sigma * e);
     }
     (z, trace)
 }

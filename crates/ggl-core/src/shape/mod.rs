@@ -2,8 +2,10 @@
 
 mod normalization;
 mod point_cloud;
+mod smoothing;
 mod tri_mesh;
 
 pub use normalization::Normalization;
 pub use point_cloud::PointCloud;
+pub use smoothing::TaubinConfig;
 pub use tri_mesh::TriMesh;
