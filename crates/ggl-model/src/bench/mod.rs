@@ -445,10 +445,10 @@ fn check_settings(layout: &RunLayout, cfg: &BenchConfig) -> Result<()> {
         let mut old: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| ModelError::Invalid(format!("{}: {e}", path.display())))?;
         // Overrides added since the folder was made take their defaults.
-        if let Some(o) = old.get_mut("overrides") {
-            if let Ok(parsed) = serde_json::from_value::<Overrides>(o.clone()) {
-                *o = serde_json::to_value(parsed).expect("serialisable");
-            }
+        if let Some(o) = old.get_mut("overrides")
+            && let Ok(parsed) = serde_json::from_value::<Overrides>(o.clone())
+        {
+            *o = serde_json::to_value(parsed).expect("serialisable");
         }
         if old != key(cfg) {
             return Err(ModelError::Invalid(format!(
