@@ -33,7 +33,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let chair = synthesize(&key, &SynthConfig { resolution: 128 })?;
     let (scan, _) = scan_mesh(&chair.mesh, &ScanConfig::default(), 1)?;
-    let cfg = paper_config(ScanMode::Sparse, SamplerKind::Encoder, &Overrides::default())?;
+    let cfg = paper_config(
+        ScanMode::Sparse,
+        SamplerKind::Encoder,
+        &Overrides::default(),
+    )?;
     let (_, _, u0, _) = initial_latent(&model, &scan, &cfg, 0)?;
     let field = LatentSdf::new(&model.vae, model.vae_latent(&u0));
     let truth = MeshSdf::new(&chair.mesh)?;
