@@ -103,8 +103,8 @@ impl NoisePredictor for LatentModel {
 /// partial gradients in the same order and the same seed gives the same output everywhere.
 pub const GUIDANCE_PARTS: usize = 2;
 
-/// Sums (not means) of one part's terms; the totals turn them into means.
-struct PartTotals<'a> {
+/// One part of each of the guidance's point sets.
+struct PointsPart<'a> {
     surface: &'a [Point3],
     eikonal: &'a [Point3],
     uniform: &'a [Point3],
@@ -122,7 +122,7 @@ impl LatentModel {
     fn igr_part(
         &self,
         u: &[Real],
-        part: &PartTotals<'_>,
+        part: &PointsPart<'_>,
         totals: [usize; 3],
         w: &LossWeights,
     ) -> LossAndGradient {
@@ -198,7 +198,7 @@ impl LatentSdf for LatentModel {
         let parts: Vec<LossAndGradient> = (0..GUIDANCE_PARTS)
             .into_par_iter()
             .map(|k| {
-                let part = PartTotals {
+                let part = PointsPart {
                     surface: chunk(surface, k, GUIDANCE_PARTS),
                     eikonal: chunk(eikonal, k, GUIDANCE_PARTS),
                     uniform: chunk(uniform, k, GUIDANCE_PARTS),
