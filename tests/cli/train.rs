@@ -92,6 +92,12 @@ fn train_rejects_missing_data_and_bad_configs() {
         .arg(&bad));
     assert_clean_failure(&out, &stderr, "bad.json: invalid config");
     let (out, _, stderr) = run(ggl()
+        .args(["train", "vae", "--shards", "0", "--data"])
+        .arg(dir.path())
+        .arg("--out")
+        .arg(dir.path().join("r")));
+    assert_clean_failure(&out, &stderr, "--shards must be at least 1");
+    let (out, _, stderr) = run(ggl()
         .args(["train", "prior", "--vae"])
         .arg(dir.path().join("novae"))
         .arg("--data")

@@ -179,3 +179,56 @@ fn same_seed_same_weights_and_resume_equals_an_uninterrupted_run() {
         "latent scale measured: {scale}"
     );
 }
+
+/// Sharding a batch over threads changes only the rounding: two shards train to the weights
+/// of one graph (same initial draws, gradients that add up to the batch's), and a run made
+/// before sharding existed (no `shards` in its config) takes one graph.
+#[test]
+fn sharded_vae_training_matches_one_graph() {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    prepared_shapes(&data, Category::Chair, 3);
+    let run = |name: &str, shards: usize| {
+        let out = dir.path().join(name);
+        let mut tc = tiny_train(3);
+        tc.batch = 3;
+        tc.shards = shards;
+        train_vae(&data, &out, &tiny_vae(), &tc, false, &ad(), &mut |_| {}).unwrap();
+        vae_fingerprint(&out)
+    };
+    let (one, two) = (run("one", 1), run("two", 2));
+    let scale = one.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let worst = one
+        .iter()
+        .zip(&two)
+        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    eprintln!("one graph against two shards: largest difference {worst:.2e}, scale {scale:.3}");
+    assert!(scale > 1e-3, "trivial outputs ({scale})");
+    assert!(
+        worst <= 1e-3 * scale,
+        "shards differ from one graph by {worst}"
+    );
+    // The learning moved the weights well beyond that difference.
+    let untrained = {
+        let out = dir.path().join("zero");
+        let mut tc = tiny_train(1);
+        tc.batch = 3;
+        tc.lr = 0.0;
+        train_vae(&data, &out, &tiny_vae(), &tc, false, &ad(), &mut |_| {}).unwrap();
+        vae_fingerprint(&out)
+    };
+    let moved = one
+        .iter()
+        .zip(&untrained)
+        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        moved > 20.0 * worst.max(1e-7),
+        "training moved the outputs by only {moved}"
+    );
+    let config: ggl_model::train::TrainVaeConfig = serde_json::from_str("{}").unwrap();
+    assert_eq!(config.shards, 1);
+    assert_eq!(ggl_model::train::TrainVaeConfig::default().shards, 2);
+}

@@ -196,6 +196,10 @@ pub struct TrainVaeArgs {
     /// Shapes per step (overrides the config).
     #[arg(long)]
     pub batch: Option<usize>,
+    /// Shards of each batch differentiated at the same time on the CPU's threads (overrides
+    /// the config; default 2; a resumed run keeps its own).
+    #[arg(long)]
+    pub shards: Option<usize>,
     /// Continue the run in --out from its last checkpoint.
     #[arg(long)]
     pub resume: bool,

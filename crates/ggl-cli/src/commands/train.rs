@@ -63,6 +63,12 @@ pub fn vae(args: &TrainVaeArgs) -> anyhow::Result<ExitCode> {
     if let Some(b) = args.batch {
         train.batch = b;
     }
+    if let Some(s) = args.shards {
+        if s == 0 {
+            anyhow::bail!("--shards must be at least 1");
+        }
+        train.shards = s;
+    }
     let pb = bar(train.steps);
     let summary = train_vae(
         &args.data,

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::denoiser::{Denoiser, DenoiserConfig};
 use crate::run::{load_run, write_config};
 use crate::train::data::{BatchConfig, ShapeSet, draw_input, fps_queries};
-use crate::train::session::{LoopSettings, open_run, run_steps};
+use crate::train::session::{LoopSettings, open_run, run_steps, single_graph};
 use crate::train::{StepReport, TrainSummary};
 use crate::vae::{Vae, VaeConfig};
 use crate::{ModelError, Result};
@@ -253,7 +253,9 @@ pub fn train_prior(
             let eps_hat = model.eps_hat(noisy, sig.clone(), class);
             let weight = col(sig.powi_scalar(2).add_scalar(1.0));
             let loss = ((eps_hat - eps).powi_scalar(2) * weight).mean();
-            Ok((loss, Vec::new()))
+            // One graph: the denoiser's dropout draws from the device's random stream, which
+            // shards on several threads would share in no fixed order.
+            Ok(single_graph(model, loss, Vec::new()))
         },
         on_step,
     )

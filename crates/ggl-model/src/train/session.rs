@@ -5,8 +5,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use burn::module::Module;
-use burn::optim::{GradientsParams, ModuleOptimizer};
+use burn::optim::{GradientsAccumulator, GradientsParams, ModuleOptimizer};
 use burn::tensor::Tensor;
+use rayon::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -69,15 +70,97 @@ pub(crate) struct LoopSettings<'a, C> {
     pub checkpoint_seconds: f64,
 }
 
-/// Run optimiser steps from the checkpoint (if any) to `settings.steps`. `loss(model, step)`
-/// gives the step's loss and the values of its parts; the loop backpropagates, steps the
-/// optimiser, logs, reports, and checkpoints every `checkpoint_seconds` and at the end.
+/// One step's gradients in the model's parameters, with the values of its loss.
+pub(crate) struct StepGrads {
+    /// The gradients, by parameter.
+    pub grads: GradientsParams,
+    /// The loss.
+    pub total: f64,
+    /// Its parts.
+    pub parts: Vec<f64>,
+}
+
+fn value(t: Tensor<1>) -> f64 {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .map(|v| v[0] as f64)
+        .unwrap_or(f64::NAN)
+}
+
+/// Backpropagate one graph's loss through `model`.
+pub(crate) fn single_graph<M: Module>(model: &M, total: Tensor<1>, parts: Vec<f64>) -> StepGrads {
+    let grads = GradientsParams::from_grads(total.backward(), model);
+    StepGrads {
+        grads,
+        total: value(total),
+        parts,
+    }
+}
+
+/// Data parallelism over the CPU's threads: `loss(model, k)` gives shard `k`'s loss and parts,
+/// already weighted by the shard's share of the batch, so that the shards add up to the step's
+/// loss. Each shard is differentiated on its own fork of the model (fresh autodiff leaves, the
+/// same parameter ids), so the graphs stay apart; the gradients are summed in shard order, the
+/// same on any number of threads. The shards must not draw from burn's device random stream.
+pub(crate) fn sharded<M, F>(model: &M, shards: usize, loss: F) -> Result<StepGrads>
+where
+    M: Module + Send + Sync,
+    F: Fn(&M, usize) -> Result<(Tensor<1>, Vec<Tensor<1>>)> + Sync,
+{
+    if shards <= 1 {
+        // One graph on the model itself: exactly the computation of runs made before sharding.
+        let (total, parts) = loss(model, 0)?;
+        return Ok(single_graph(
+            model,
+            total,
+            parts.into_iter().map(value).collect(),
+        ));
+    }
+    let device = model
+        .devices()
+        .into_iter()
+        .next()
+        .ok_or_else(|| ModelError::Invalid("the model has no parameters".into()))?;
+    // Forked here, in turn: a lazily initialised parameter is drawn from the device's random
+    // stream on first use, and clones share that initialisation, so the first fork fixes every
+    // value in a deterministic order before the threads start.
+    let forks: Vec<M> = (0..shards).map(|_| model.clone().fork(&device)).collect();
+    let results: Vec<Result<StepGrads>> = forks
+        .into_par_iter()
+        .enumerate()
+        .map(|(k, fork)| {
+            let (total, parts) = loss(&fork, k)?;
+            let parts = parts.into_iter().map(value).collect();
+            Ok(single_graph(&fork, total, parts))
+        })
+        .collect();
+    let mut acc = GradientsAccumulator::<M>::new();
+    let (mut total, mut parts) = (0.0, Vec::new());
+    for r in results {
+        let r = r?;
+        acc.accumulate(model, r.grads);
+        total += r.total;
+        if parts.is_empty() {
+            parts = vec![0.0; r.parts.len()];
+        }
+        parts.iter_mut().zip(&r.parts).for_each(|(a, b)| *a += b);
+    }
+    Ok(StepGrads {
+        grads: acc.grads(),
+        total,
+        parts,
+    })
+}
+
+/// Run optimiser steps from the checkpoint (if any) to `settings.steps`. `step_grads(model,
+/// step)` gives the step's gradients and loss values; the loop steps the optimiser, logs,
+/// reports, and checkpoints every `checkpoint_seconds` and at the end.
 pub(crate) fn run_steps<M: Module, C: Serialize>(
     settings: &LoopSettings<'_, C>,
     mut model: M,
     mut optim: ModuleOptimizer,
     ckpt: Option<Checkpoint>,
-    mut loss: impl FnMut(&M, usize) -> Result<(Tensor<1>, Vec<f64>)>,
+    mut step_grads: impl FnMut(&M, usize) -> Result<StepGrads>,
     on_step: &mut dyn FnMut(&StepReport),
 ) -> Result<TrainSummary> {
     let s = settings;
@@ -119,13 +202,11 @@ pub(crate) fn run_steps<M: Module, C: Serialize>(
     let start_step = step;
     while step < s.steps {
         let t0 = Instant::now();
-        let (total_t, parts) = loss(&model, step)?;
-        let grads = GradientsParams::from_grads(total_t.backward(), &model);
-        let total = total_t
-            .into_data()
-            .try_to_vec::<f32>()
-            .map(|v| v[0] as f64)
-            .unwrap_or(f64::NAN);
+        let StepGrads {
+            grads,
+            total,
+            parts,
+        } = step_grads(&model, step)?;
         model = optim.step(s.lr, model, grads);
         step += 1;
         let dt = t0.elapsed().as_secs_f64();

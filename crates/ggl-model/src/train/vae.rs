@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::run::write_config;
 use crate::train::data::{BatchConfig, ShapeSet, draw_shape_batch};
-use crate::train::session::{LoopSettings, open_run, run_steps};
+use crate::train::session::{LoopSettings, open_run, run_steps, sharded};
 use crate::train::{StepReport, TrainSummary};
 use crate::vae::{Vae, VaeConfig};
 use crate::{ModelError, Result};
@@ -46,6 +46,16 @@ pub struct TrainVaeConfig {
     pub checkpoint_seconds: f64,
     /// How batches are drawn.
     pub data: BatchConfig,
+    /// Shards of each batch differentiated at the same time on the CPU's threads (data
+    /// parallelism; their gradients add up to the batch's). Default 2; a config file that does
+    /// not name it gets 1, the single graph that runs made before this option used, so that
+    /// they reproduce.
+    #[serde(default = "one_shard")]
+    pub shards: usize,
+}
+
+fn one_shard() -> usize {
+    1
 }
 
 impl Default for TrainVaeConfig {
@@ -63,6 +73,7 @@ impl Default for TrainVaeConfig {
             seed: 0,
             checkpoint_seconds: 120.0,
             data: BatchConfig::default(),
+            shards: 2,
         }
     }
 }
@@ -83,14 +94,23 @@ struct LossParts {
     parts: [Tensor<1>; 5],
 }
 
-fn vae_loss(
-    vae: &Vae,
+/// One step's shapes, drawn on the calling thread (every random number of the step is drawn
+/// here, so shards of it can be differentiated anywhere).
+struct VaeBatch {
+    shapes: usize,
+    input: Vec<f32>,
+    queries: Vec<f32>,
+    points: Vec<f32>,
+    sdf: Vec<f32>,
+    noise: Vec<f32>,
+}
+
+fn draw_vae_batch(
     set: &ShapeSet,
     vc: &VaeConfig,
     tc: &TrainVaeConfig,
     step: usize,
-    device: &Device,
-) -> Result<LossParts> {
+) -> Result<VaeBatch> {
     let mut rng = seeded(derive_seed(tc.seed, &format!("vae-step-{step}")));
     let b = tc.batch;
     let d = &tc.data;
@@ -104,16 +124,49 @@ fn vae_loss(
         points.extend(sb.points);
         sdf.extend(sb.sdf);
     }
-    let nq = d.volume_points + d.near_points + d.surface_points;
-    let t3 = |v: Vec<f32>, n: usize| Tensor::<3>::from_data(TensorData::new(v, [b, n, 3]), device);
     let noise: Vec<f32> = (0..b * vc.latent_len())
         .map(|_| StandardNormal.sample(&mut rng))
         .collect();
-    let noise = Tensor::<3>::from_data(TensorData::new(noise, [b, vc.tokens, vc.channels]), device);
-    let posterior = vae.encode(t3(input, d.input_points), t3(queries, vc.tokens));
+    Ok(VaeBatch {
+        shapes: b,
+        input,
+        queries,
+        points,
+        sdf,
+        noise,
+    })
+}
+
+/// The loss of shapes `range` of `batch`, weighted by their share of the batch (so that the
+/// shards' losses add up to the batch's mean loss).
+fn vae_loss(
+    vae: &Vae,
+    batch: &VaeBatch,
+    range: std::ops::Range<usize>,
+    vc: &VaeConfig,
+    tc: &TrainVaeConfig,
+    device: &Device,
+) -> LossParts {
+    let d = &tc.data;
+    let b = range.len();
+    let share = b as f32 / batch.shapes as f32;
+    let nq = d.volume_points + d.near_points + d.surface_points;
+    let rows = |v: &[f32], per: usize| v[range.start * per..range.end * per].to_vec();
+    let t3 = |v: Vec<f32>, n: usize| Tensor::<3>::from_data(TensorData::new(v, [b, n, 3]), device);
+    let noise = Tensor::<3>::from_data(
+        TensorData::new(
+            rows(&batch.noise, vc.latent_len()),
+            [b, vc.tokens, vc.channels],
+        ),
+        device,
+    );
+    let posterior = vae.encode(
+        t3(rows(&batch.input, d.input_points * 3), d.input_points),
+        t3(rows(&batch.queries, vc.tokens * 3), vc.tokens),
+    );
     let z = posterior.sample(noise);
     let tokens = vae.decode_tokens(z);
-    let points = t3(points, nq);
+    let points = t3(rows(&batch.points, nq * 3), nq);
     let f = vae.sdf(&tokens, points.clone());
     // The eikonal term on a subset: half from the volume points, half near the surface.
     let (v, n) = (d.volume_points, d.near_points);
@@ -129,7 +182,7 @@ fn vae_loss(
         1,
     );
     let (_, g) = vae.sdf_with_gradient(&tokens, eik_points);
-    let target = Tensor::<2>::from_data(TensorData::new(sdf, [b, nq]), device);
+    let target = Tensor::<2>::from_data(TensorData::new(rows(&batch.sdf, nq), [b, nq]), device);
     let err = (f.clone() - target).abs();
     let volume = err.clone().slice([0..b, 0..v]).mean();
     let near = err.slice([0..b, v..v + n]).mean();
@@ -142,17 +195,11 @@ fn vae_loss(
         + surface.clone().mul_scalar(tc.surface_weight)
         + eikonal.clone().mul_scalar(tc.eikonal_weight)
         + kl.clone().mul_scalar(tc.kl_weight);
-    Ok(LossParts {
-        total,
-        parts: [volume, near, surface, eikonal, kl],
-    })
-}
-
-fn scalar(t: Tensor<1>) -> f64 {
-    t.into_data()
-        .try_to_vec::<f32>()
-        .map(|v| v[0] as f64)
-        .unwrap_or(f64::NAN)
+    let w = |t: Tensor<1>| t.mul_scalar(share);
+    LossParts {
+        total: w(total),
+        parts: [w(volume), w(near), w(surface), w(eikonal), w(kl)],
+    }
 }
 
 /// Train a VAE on the prepared shapes under `data` into the run folder `out`.
@@ -188,6 +235,13 @@ pub fn train_vae(
 
     device.seed(tc.seed);
     let vae = Vae::new(&vc, device);
+    if ckpt.is_none() {
+        // Parameters are drawn from the device's stream lazily, on first use. One forward pass
+        // here fixes them in the forward order, the same for any number of shards (and the
+        // order of runs made before sharding existed).
+        let first = draw_vae_batch(&set, &vc, &tc, 0)?;
+        let _ = vae_loss(&vae, &first, 0..tc.batch.min(1), &vc, &tc, device);
+    }
     let optim = AdamWConfig::new()
         .with_beta_1(tc.betas.0)
         .with_beta_2(tc.betas.1)
@@ -208,9 +262,13 @@ pub fn train_vae(
         optim,
         ckpt,
         |vae, step| {
-            let l = vae_loss(vae, &set, &vc, &tc, step, device)?;
-            let parts = l.parts.iter().cloned().map(scalar).collect();
-            Ok((l.total, parts))
+            let batch = draw_vae_batch(&set, &vc, &tc, step)?;
+            let shards = tc.shards.clamp(1, tc.batch);
+            sharded(vae, shards, |vae, k| {
+                let range = tc.batch * k / shards..tc.batch * (k + 1) / shards;
+                let l = vae_loss(vae, &batch, range, &vc, &tc, device);
+                Ok((l.total, l.parts.to_vec()))
+            })
         },
         on_step,
     )
