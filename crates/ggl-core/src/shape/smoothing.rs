@@ -63,18 +63,18 @@ fn neighbours(mesh: &TriMesh) -> Neighbours {
             border[b as usize] = true;
         }
     }
-    // A vertex moves only when it has neighbours and no open-border edge.
-    let mut pinned = vec![true; n];
-    let mut count = vec![0usize; n + 1];
+    let mut start = vec![0usize; n + 1];
     for &(a, b) in &unique {
-        count[a as usize + 1] += 1;
-        count[b as usize + 1] += 1;
+        start[a as usize + 1] += 1;
+        start[b as usize + 1] += 1;
     }
     for v in 0..n {
-        count[v + 1] += count[v];
-        pinned[v] = border[v] || count[v + 1] == count[v];
+        start[v + 1] += start[v];
     }
-    let start = count;
+    // A vertex moves only when it has neighbours and no open-border edge.
+    let pinned = (0..n)
+        .map(|v| border[v] || start[v + 1] == start[v])
+        .collect();
     let mut fill = start.clone();
     let mut adj = vec![0u32; start[n]];
     for &(a, b) in &unique {
