@@ -187,48 +187,33 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
         std::fs::read(&again).unwrap() == std::fs::read(&out_mesh).unwrap(),
         "same seed, different bytes"
     );
-    // The optional final denoising runs and is recorded.
-    let fd_json = dir.path().join("fd.json");
-    let fd_mesh = dir.path().join("fd.ply");
-    let (out, _, stderr) = reconstruct(
-        &scan,
-        &fd_mesh,
-        &dir.path().join("model"),
-        &[
+    // The options beyond the paper, on the same near-still chain: the mesh and its report.
+    let still = |name: &str, extra: &[&str]| {
+        let (mesh, json) = (
+            dir.path().join(format!("{name}.ply")),
+            dir.path().join(format!("{name}.json")),
+        );
+        let mut args = vec![
             "--sigma",
             "0.0001",
             "--lr",
             "0",
-            "--final-denoise",
             "--json",
-            fd_json.to_str().unwrap(),
-        ],
-    );
-    assert!(out.status.success(), "{stderr}");
-    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&fd_json).unwrap()).unwrap();
+            json.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let (out, _, stderr) = reconstruct(&scan, &mesh, &dir.path().join("model"), &args);
+        assert!(out.status.success(), "{stderr}");
+        let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        (mesh, r)
+    };
+    // The optional final denoising runs and is recorded.
+    let (_, r) = still("fd", &["--final-denoise"]);
     assert_eq!(r["settings"]["sampler"]["final_denoise"], true);
     // (What it computes is tested in tests/geometry/sampler.rs: with this untrained prior and
     // sigma, it moves the latent by about sigma^2 |z|, too little to change the mesh.)
     // Smoothing keeps the triangles and moves the vertices; the report records it.
-    let sm_json = dir.path().join("smooth.json");
-    let sm_mesh = dir.path().join("smooth.ply");
-    let (out, _, stderr) = reconstruct(
-        &scan,
-        &sm_mesh,
-        &dir.path().join("model"),
-        &[
-            "--sigma",
-            "0.0001",
-            "--lr",
-            "0",
-            "--smooth",
-            "5",
-            "--json",
-            sm_json.to_str().unwrap(),
-        ],
-    );
-    assert!(out.status.success(), "{stderr}");
-    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&sm_json).unwrap()).unwrap();
+    let (sm_mesh, r) = still("smooth", &["--smooth", "5"]);
     assert_eq!(r["settings"]["smooth_iterations"], 5);
     let (raw, smooth) = (read_mesh(&again).unwrap(), read_mesh(&sm_mesh).unwrap());
     assert_eq!(raw.triangles, smooth.triangles);

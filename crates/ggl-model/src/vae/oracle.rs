@@ -55,13 +55,10 @@ impl SdfOracle for LatentSdf<'_> {
             .unwrap_or_else(|_| vec![Real::NAN; points.len()])
     }
 
+    // `parallel_batches` keeps its default: the CPU backend runs each batch on one thread, so
+    // the batches go to rayon's threads (and come back in order, so the field does not depend
+    // on the thread count).
     fn batch_size(&self) -> usize {
         4_096
-    }
-
-    // The CPU backend runs each batch on one thread: the batches go to rayon's threads
-    // (and come back in order, so the field does not depend on the thread count).
-    fn parallel_batches(&self) -> bool {
-        true
     }
 }
