@@ -173,7 +173,8 @@ fn bench_embedded(c: &mut Criterion) {
     )
     .expect("settings");
     cfg.seed = 2;
-    let (_, points, u0, mut rng) = initial_latent(&model, &scan, &cfg, 0).expect("encoding");
+    let start = initial_latent(&model, &scan, &cfg, 0).expect("encoding");
+    let (points, u0, mut rng) = (start.scan, start.u0, start.rng);
     let guidance = IgrGuidance {
         model: &model,
         scan: &points,

@@ -2,7 +2,8 @@
 //! the encoding of a sparse scan of the held-out chair `chair-test-s0-00001`, sampled at 400
 //! points from y = -1 to 1 at the given x and z. Prints `y f(y) d(y)` per line.
 //!
-//! `cargo run --release --example field_line -- 0 0`
+//! `cargo run --release --example field_line -- 0 0 [MODEL_DIR]` (a model folder as
+//! `ggl reconstruct --model` takes; the built-in model without it).
 
 use burn::tensor::Device;
 use ggl_core::marching_cubes::SdfOracle;
@@ -24,7 +25,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let (x, z) = (coord(1)?, coord(2)?);
     let device = Device::flex().autodiff();
-    let model = default_model(&device)?;
+    let model = match std::env::args().nth(3) {
+        Some(dir) => ggl_model::reconstruct::load_model(dir.as_ref(), &device)?,
+        None => default_model(&device)?,
+    };
     let key = ShapeKey {
         category: Category::Chair,
         split: Split::Test,
@@ -38,7 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         SamplerKind::Encoder,
         &Overrides::default(),
     )?;
-    let (_, _, u0, _) = initial_latent(&model, &scan, &cfg, 0)?;
+    let u0 = initial_latent(&model, &scan, &cfg, 0)?.u0;
     let field = LatentSdf::new(&model.vae, model.vae_latent(&u0));
     let truth = MeshSdf::new(&chair.mesh)?;
     let line: Vec<Point3> = (0..400)

@@ -12,7 +12,7 @@ resume() { [ -d "$1/checkpoint" ] && echo --resume || true; }
 [ -f "$WORK/synth/index.json" ] ||
   "$GGL" data synth --category all --count 100 --seed 0 --split train --out "$WORK/synth"
 for c in chair table airplane car; do
-  [ "$(ls "$WORK/prepared/$c" 2>/dev/null | wc -l)" = 100 ] ||
+  [ "$(ls "$WORK/prepared/$c"/*.npz 2>/dev/null | wc -l)" = 100 ] ||
     "$GGL" data prepare --meshes "$WORK/synth/$c" --out "$WORK/prepared/$c" \
       --surface 16384 --volume 16384 --near 16384
 done

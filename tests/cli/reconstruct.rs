@@ -34,6 +34,7 @@ fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
         decoder_blocks: 1,
         frequencies: 4,
         ff_mult: 2,
+        ..Default::default()
     };
     let dc = DenoiserConfig {
         tokens: 16,
@@ -51,6 +52,8 @@ fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
         denoiser_config: dc.clone(),
         denoiser: Denoiser::new(&dc, &device),
         device: device.clone(),
+        prior_trained: true,
+        encoder_points: 2048,
     };
     let cfg = ReconstructConfig {
         sampler: Sampler::Encoder,
@@ -58,17 +61,18 @@ fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
         seed: 0,
         samples: 1,
         resolution: 24,
-        encoder_points: 2048,
+        encoder_points: Some(2048),
         frame: InputFrame::Auto,
         smooth_iterations: 0,
     };
-    let (_, _, u0, _) = initial_latent(
+    let u0 = initial_latent(
         &lm,
         &ggl_core::io::read_point_cloud(cloud).unwrap(),
         &cfg,
         0,
     )
-    .unwrap();
+    .unwrap()
+    .u0;
     let median = field_median(&lm.vae, lm.vae_latent(&u0));
     save_run(&dir.join("vae"), &vc, &shift_sdf_bias(lm.vae, -median)).unwrap();
     let dc = DenoiserConfig {

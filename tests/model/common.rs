@@ -21,6 +21,7 @@ pub fn tiny_vae() -> VaeConfig {
         decoder_blocks: 1,
         frequencies: 6,
         ff_mult: 2,
+        ..Default::default()
     }
 }
 
@@ -95,3 +96,16 @@ pub fn prepared_shapes(dir: &Path, category: Category, n: usize) {
 /// Burn's random numbers (parameter initialisation, dropout) come from one stream per device,
 /// shared by every thread: tests that train, and compare weights, take turns.
 pub static TRAINING: Mutex<()> = Mutex::new(());
+
+/// A grid VAE of 2^3 cells, as small as the tiny VecSet.
+pub fn tiny_grid_vae() -> VaeConfig {
+    let grid = ggl_model::vae::GridConfig {
+        cells: 2,
+        features: 8,
+        hidden: 16,
+    };
+    VaeConfig {
+        frequencies: 4,
+        ..VaeConfig::grid(grid, 4, 16)
+    }
+}

@@ -11,7 +11,13 @@ fn tiny() -> VaeConfig {
         decoder_blocks: 1,
         frequencies: 4,
         ff_mult: 2,
+        ..Default::default()
     }
+}
+
+/// A grid model with the same latent shape as [`tiny`] (2^3 cells of 4 channels).
+fn tiny_grid() -> VaeConfig {
+    crate::common::tiny_grid_vae()
 }
 
 fn tensor3(v: Vec<f32>, shape: [usize; 3], device: &Device) -> Tensor<3> {
@@ -23,9 +29,9 @@ fn vals(t: Tensor<2>) -> Vec<f32> {
 }
 
 /// A VAE whose SDF head is not zero, so gradients are not trivially zero.
-fn vae(device: &Device) -> Vae {
+fn vae(config: &VaeConfig, device: &Device) -> Vae {
     device.seed(3);
-    let v = Vae::new(&tiny(), device);
+    let v = Vae::new(config, device);
     ggl_model::vae::testing::randomise_sdf_head(v, 7)
 }
 
@@ -42,31 +48,55 @@ fn points() -> Vec<f32> {
 
 #[test]
 fn spatial_gradient_matches_central_differences() {
+    spatial_gradient_check(&tiny(), 1e-3);
+}
+
+/// The grid model's field is piecewise smooth (ReLU kinks, and trilinear weights that change
+/// form at cell centres), so a difference quotient that straddles a kink is not a derivative:
+/// components whose quotients at steps h and h/2 disagree are skipped, and most must remain.
+#[test]
+fn grid_spatial_gradient_matches_central_differences() {
+    spatial_gradient_check(&tiny_grid(), 1e-3);
+}
+
+fn spatial_gradient_check(config: &VaeConfig, h: f32) {
     let device = Device::flex();
-    let vae = vae(&device);
+    let vae = vae(config, &device);
     let tokens = vae.decode_tokens(latent(&device));
     let x = points();
     let (_, g) = vae.sdf_with_gradient(&tokens, tensor3(x.clone(), [1, 20, 3], &device));
     let g = g.into_data().try_to_vec::<f32>().unwrap();
-    let h = 1e-3;
     let mut worst: f32 = 0.0;
     let mut scale: f32 = 0.0;
+    let mut checked = 0;
     for a in 0..3 {
-        let shift = |s: f32| {
-            let mut y = x.clone();
-            for n in 0..20 {
-                y[n * 3 + a] += s;
-            }
-            vals(vae.sdf(&tokens, tensor3(y, [1, 20, 3], &device)))
+        let quotients = |h: f32| {
+            let shift = |s: f32| {
+                let mut y = x.clone();
+                for n in 0..20 {
+                    y[n * 3 + a] += s;
+                }
+                vals(vae.sdf(&tokens, tensor3(y, [1, 20, 3], &device)))
+            };
+            let (p, m) = (shift(h), shift(-h));
+            (0..20)
+                .map(|n| (p[n] - m[n]) / (2.0 * h))
+                .collect::<Vec<f32>>()
         };
-        let (p, m) = (shift(h), shift(-h));
+        let (fd, half) = (quotients(h), quotients(h / 2.0));
         for n in 0..20 {
-            let fd = (p[n] - m[n]) / (2.0 * h);
-            worst = worst.max((fd - g[n * 3 + a]).abs());
-            scale = scale.max(fd.abs());
+            if (fd[n] - half[n]).abs() > 1e-3 * fd[n].abs().max(1.0) {
+                continue;
+            }
+            checked += 1;
+            worst = worst.max((fd[n] - g[n * 3 + a]).abs());
+            scale = scale.max(fd[n].abs());
         }
     }
-    eprintln!("df/dx: largest difference {worst:.2e}, gradient scale {scale:.3}");
+    eprintln!(
+        "df/dx: {checked} of 60 components smooth, largest difference {worst:.2e}, gradient scale {scale:.3}"
+    );
+    assert!(checked >= 45, "only {checked} of 60 components are smooth");
     assert!(scale > 1e-3, "gradient is trivially small ({scale})");
     assert!(
         worst < 2e-2 * scale,
@@ -76,9 +106,18 @@ fn spatial_gradient_matches_central_differences() {
 
 #[test]
 fn eikonal_gradient_in_the_latent_matches_central_differences() {
+    eikonal_gradient_check(&tiny());
+}
+
+#[test]
+fn grid_eikonal_gradient_in_the_latent_matches_central_differences() {
+    eikonal_gradient_check(&tiny_grid());
+}
+
+fn eikonal_gradient_check(config: &VaeConfig) {
     let device = Device::flex();
     let ad = device.clone().autodiff();
-    let vae_ad = vae(&ad);
+    let vae_ad = vae(config, &ad);
     let x = tensor3(points(), [1, 20, 3], &ad);
     let eikonal = |vae: &Vae, z: Tensor<3>, x: Tensor<3>| -> Tensor<1> {
         let tokens = vae.decode_tokens(z);
@@ -148,7 +187,7 @@ fn igr_loss_in_parts_matches_one_graph_and_finite_differences() {
     };
     let model = LatentModel::new(
         tiny(),
-        vae(&ad),
+        vae(&tiny(), &ad),
         dc.clone(),
         Denoiser::new(&dc, &ad),
         ad.clone(),

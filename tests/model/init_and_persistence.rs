@@ -114,3 +114,86 @@ fn weights_that_do_not_match_the_config_are_a_clear_error() {
         "{err}"
     );
 }
+
+/// The noise level is embedded, not hashed: by default neighbouring sigmas (2% apart) get
+/// almost the same features, as with EDM's `c_noise = ln(sigma) / 4` fed straight to the
+/// sinusoids. A config file without `noise_scale` keeps the factor 1000 that earlier models
+/// were trained with, under which the same neighbours get unrelated features.
+#[test]
+fn the_noise_embedding_varies_smoothly_with_sigma() {
+    use ggl_model::denoiser::DenoiserConfig;
+    let device = Device::flex();
+    let similarity = |cfg: &DenoiserConfig| {
+        let den = Denoiser::new(cfg, &device);
+        let c = Tensor::<1>::from_data(
+            TensorData::new(vec![0.1f32.ln() / 4.0, 0.102f32.ln() / 4.0], [2]),
+            &device,
+        );
+        let f = den
+            .noise_features(c)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        let (a, b) = f.split_at(f.len() / 2);
+        let dot: f32 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+        let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+        dot / (norm(a) * norm(b))
+    };
+    let default = tiny_denoiser();
+    assert_eq!(default.noise_scale, 1.0);
+    let smooth = similarity(&default);
+    let legacy: DenoiserConfig = serde_json::from_str(r#"{"tokens": 16, "channels": 4}"#).unwrap();
+    assert_eq!(legacy.noise_scale, 1000.0);
+    let hashed = similarity(&DenoiserConfig {
+        noise_scale: legacy.noise_scale,
+        ..tiny_denoiser()
+    });
+    eprintln!(
+        "cosine similarity of the features of sigma 0.1 and 0.102: {smooth} (factor 1), {hashed} (factor 1000)"
+    );
+    assert!(smooth > 0.999, "{smooth}");
+    assert!(hashed < 0.9, "{hashed}");
+}
+
+/// A model folder holding only a VAE loads for the samplers that need no prior, and the
+/// others refuse it with an error that says why.
+#[test]
+fn a_model_folder_without_a_prior_serves_the_encoder_only() {
+    use ggl_model::reconstruct::{InputFrame, ReconstructConfig, Sampler, load_model, reconstruct};
+    let device = Device::flex().autodiff();
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = tiny_vae();
+    save_run(&dir.path().join("vae"), &cfg, &Vae::new(&cfg, &device)).unwrap();
+    let model = load_model(dir.path(), &device).unwrap();
+    assert!(!model.prior_trained);
+    let pts: Vec<ggl_core::math::Point3> = (0..500)
+        .map(|i| {
+            let t = i as f32;
+            ggl_core::math::Point3::new(
+                (t * 0.3).cos() * 0.5,
+                (t * 0.7).sin() * 0.5,
+                (t * 0.11).cos() * 0.5,
+            )
+        })
+        .collect();
+    let cloud = ggl_core::PointCloud::new(pts, None).unwrap();
+    let mut rc = ReconstructConfig {
+        sampler: Sampler::GgLangevin(ggl_core::sampler::GgLangevinConfig::sparse()),
+        igr: Default::default(),
+        seed: 0,
+        samples: 1,
+        resolution: 16,
+        encoder_points: Some(256),
+        frame: InputFrame::Auto,
+        smooth_iterations: 0,
+    };
+    let err = reconstruct(&model, &cloud, &rc, 0, &mut |_| {})
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("prior"), "{err}");
+    rc.sampler = Sampler::Encoder;
+    // An untrained VAE may decode no surface; what matters is that it is not refused.
+    if let Err(e) = reconstruct(&model, &cloud, &rc, 0, &mut |_| {}) {
+        assert!(!e.to_string().contains("prior"), "{e}");
+    }
+}

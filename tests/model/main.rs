@@ -1,6 +1,7 @@
 //! ggl-model: gradients against finite differences, initial losses, persistence, training.
 
 mod common;
+mod encoder;
 mod gradients;
 mod init_and_persistence;
 mod overfit;

@@ -9,18 +9,12 @@ use ggl_core::{PointCloud, TriMesh};
 use ggl_model::run::load_run;
 use ggl_model::train::data::BatchConfig;
 use ggl_model::train::{TrainVaeConfig, train_vae};
-use ggl_model::vae::{LatentSdf, Vae, VaeConfig};
+use ggl_model::vae::{GridConfig, LatentSdf, Vae, VaeConfig};
 
 use crate::common::prepared_shapes;
 
 #[test]
 fn the_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
-    let _turn = crate::common::TRAINING
-        .lock()
-        .unwrap_or_else(|e| e.into_inner());
-    let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("data");
-    prepared_shapes(&data, Category::Car, 2);
     let vae_cfg = VaeConfig {
         tokens: 32,
         channels: 8,
@@ -30,9 +24,34 @@ fn the_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
         decoder_blocks: 1,
         frequencies: 6,
         ff_mult: 2,
+        ..Default::default()
     };
+    overfits(&vae_cfg, 700, 0.5);
+}
+
+/// The grid model, held to the same bar in fewer steps (its 4^3 cells are coarse for a car:
+/// this checks that it learns, not how well it can).
+#[test]
+fn the_grid_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
+    let grid = GridConfig {
+        cells: 4,
+        features: 16,
+        hidden: 32,
+    };
+    overfits(&VaeConfig::grid(grid, 8, 32), 300, 0.5);
+}
+
+/// Train `vae_cfg` for `steps` on two cars and require the decoded first car's CD to be below
+/// `fraction` of the best sphere's.
+fn overfits(vae_cfg: &VaeConfig, steps: usize, fraction: f64) {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    prepared_shapes(&data, Category::Car, 2);
     let train = TrainVaeConfig {
-        steps: 700,
+        steps,
         batch: 4,
         lr: 1e-3,
         checkpoint_seconds: 1e9,
@@ -50,7 +69,7 @@ fn the_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
     train_vae(
         &data,
         &run,
-        &vae_cfg,
+        vae_cfg,
         &train,
         false,
         &Device::flex().autodiff(),
@@ -110,7 +129,7 @@ fn the_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
         .cd_x100;
     eprintln!("decoded car: CD x100 {cd:.3}; sphere: {cd_sphere:.3}");
     assert!(
-        cd < 0.5 * cd_sphere,
+        cd < fraction * cd_sphere,
         "decoded CD {cd} not well below the sphere's {cd_sphere}"
     );
     let _ = TriMesh::default();

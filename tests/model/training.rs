@@ -7,7 +7,9 @@ use ggl_model::run::load_run;
 use ggl_model::train::{train_prior, train_vae};
 use ggl_model::vae::{Vae, VaeConfig};
 
-use crate::common::{prepared_shapes, tiny_denoiser, tiny_prior_train, tiny_train, tiny_vae};
+use crate::common::{
+    prepared_shapes, tiny_denoiser, tiny_grid_vae, tiny_prior_train, tiny_train, tiny_vae,
+};
 
 fn ad() -> Device {
     Device::flex().autodiff()
@@ -231,4 +233,140 @@ fn sharded_vae_training_matches_one_graph() {
     let config: ggl_model::train::TrainVaeConfig = serde_json::from_str("{}").unwrap();
     assert_eq!(config.shards, 1);
     assert_eq!(ggl_model::train::TrainVaeConfig::default().shards, 2);
+}
+
+/// The grid VAE under a warm-up and cosine schedule: the same seed gives the same weights, and
+/// a run killed after its second step's checkpoint and resumed ends where the uninterrupted
+/// one does (the rate of each step depends on the step alone). A time budget stops a run at
+/// the first step past it.
+#[test]
+fn grid_vae_with_a_cosine_schedule_resumes_like_an_uninterrupted_run() {
+    use ggl_model::train::LrDecay;
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    prepared_shapes(&data, Category::Table, 2);
+    let mut tc = tiny_train(4);
+    tc.warmup_steps = 2;
+    tc.lr_decay = LrDecay::Cosine;
+    tc.final_lr_fraction = 0.1;
+    tc.checkpoint_seconds = 0.0;
+    let train = |name: &str| {
+        let out = dir.path().join(name);
+        train_vae(
+            &data,
+            &out,
+            &tiny_grid_vae(),
+            &tc,
+            false,
+            &ad(),
+            &mut |_| {},
+        )
+        .unwrap();
+        out
+    };
+    let full = train("full");
+    assert!(
+        vae_fingerprint(&full) == vae_fingerprint(&train("again")),
+        "same seed"
+    );
+
+    // A checkpoint after every step; the run dies while reporting its third step, before that
+    // step's checkpoint, as a kill would leave it.
+    let split = dir.path().join("split");
+    let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        train_vae(
+            &data,
+            &split,
+            &tiny_grid_vae(),
+            &tc,
+            false,
+            &ad(),
+            &mut |r| {
+                assert!(r.step < 3, "killed");
+            },
+        )
+    }));
+    assert!(killed.is_err());
+    assert!(vae_fingerprint(&split) != vae_fingerprint(&full));
+    let s = train_vae(
+        &data,
+        &split,
+        &tiny_grid_vae(),
+        &tc,
+        true,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(s.steps, 4);
+    assert!(
+        vae_fingerprint(&split) == vae_fingerprint(&full),
+        "resume gives the uninterrupted run's weights"
+    );
+
+    let mut budget = tc.clone();
+    budget.max_seconds = Some(1e-9);
+    let s = train_vae(
+        &data,
+        &dir.path().join("budget"),
+        &tiny_grid_vae(),
+        &budget,
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(s.steps, 1, "the budget is spent by the first step");
+}
+
+/// A prior over a grid VAE's cells must know where each token sits: without a position
+/// embedding it is refused, with one it trains.
+#[test]
+fn a_prior_over_grid_cells_needs_token_positions() {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    prepared_shapes(&data, Category::Chair, 2);
+    let vae = dir.path().join("vae");
+    let vc = tiny_grid_vae();
+    train_vae(&data, &vae, &vc, &tiny_train(2), false, &ad(), &mut |_| {}).unwrap();
+    let dc = DenoiserConfig {
+        tokens: vc.tokens,
+        channels: vc.channels,
+        ..tiny_denoiser()
+    };
+    let err = train_prior(
+        &vae,
+        &data,
+        &dir.path().join("p1"),
+        &dc,
+        &tiny_prior_train(2),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("positions"), "{err}");
+    let with = DenoiserConfig {
+        positions: true,
+        ..dc
+    };
+    let s = train_prior(
+        &vae,
+        &data,
+        &dir.path().join("p2"),
+        &with,
+        &tiny_prior_train(2),
+        false,
+        &ad(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(s.steps, 2);
+    assert!(s.final_loss.is_finite());
 }

@@ -46,6 +46,7 @@ pub fn generate(
             config.resolution
         )));
     }
+    model.require_prior("sampling from the prior")?;
     let t = Instant::now();
     let mut rng = seeded(derive_seed(config.seed, &format!("generate-{k}")));
     let u = sample_prior(model, &config.diffusion, &mut rng, on_step);

@@ -22,7 +22,18 @@ pub struct LatentModel {
     pub denoiser: Denoiser,
     /// The device (with autodiff, for gradients in the latent).
     pub device: Device,
+    /// Whether `denoiser` is a trained prior. A model folder with a VAE and no prior yet loads
+    /// with an untrained placeholder that the samplers refuse to use ([`Self::require_prior`]),
+    /// so that a VAE can be measured on its own with the `encoder` and `map` samplers.
+    pub prior_trained: bool,
+    /// Input points the encoder sees per cloud by default: the count its training drew
+    /// (`data.input_points` of the VAE run's `train.json`), or the paper's 2048 where the run
+    /// does not say. Set by the loaders.
+    pub encoder_points: usize,
 }
+
+/// The paper's encoder input size, for models whose training count is not known.
+pub const PAPER_ENCODER_POINTS: usize = 2048;
 
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<Real> {
     t.into_data().try_to_vec::<f32>().expect("f32 tensor")
@@ -50,6 +61,37 @@ impl LatentModel {
             denoiser_config,
             denoiser: denoiser.freeze(),
             device,
+            prior_trained: true,
+            encoder_points: PAPER_ENCODER_POINTS,
+        }
+    }
+
+    /// A VAE without a prior (see [`Self::prior_trained`]).
+    pub fn without_prior(vae_config: VaeConfig, vae: Vae, device: Device) -> Self {
+        let dc = DenoiserConfig {
+            tokens: vae_config.tokens,
+            channels: vae_config.channels,
+            width: 8,
+            heads: 1,
+            blocks: 1,
+            noise_embedding: 8,
+            ..Default::default()
+        };
+        let denoiser = Denoiser::new(&dc, &device);
+        LatentModel {
+            prior_trained: false,
+            ..LatentModel::new(vae_config, vae, dc, denoiser, device)
+        }
+    }
+
+    /// An error unless the model has a trained prior; `what` names the user of it.
+    pub fn require_prior(&self, what: &str) -> crate::Result<()> {
+        if self.prior_trained {
+            Ok(())
+        } else {
+            Err(crate::ModelError::Invalid(format!(
+                "{what} needs the latent prior, and this model folder has no prior/ run; only the encoder and map samplers work without one"
+            )))
         }
     }
 

@@ -21,7 +21,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::denoiser::{Denoiser, DenoiserConfig};
 use crate::latent::LatentModel;
-use crate::run::{load_run, module_from_bytes};
+use crate::latent::PAPER_ENCODER_POINTS;
+use crate::run::{Weights, load_run, read_config};
+use crate::train::TrainVaeConfig;
 use crate::vae::{LatentSdf, Vae, VaeConfig};
 use crate::{ModelError, Result};
 
@@ -68,8 +70,10 @@ pub struct ReconstructConfig {
     pub samples: usize,
     /// Marching-cubes resolution over `[-1, 1]^3`.
     pub resolution: usize,
-    /// Encoder input points drawn from the cloud (the training count).
-    pub encoder_points: usize,
+    /// Encoder input points drawn from the cloud; `None`: as many as the model's encoder was
+    /// trained with ([`LatentModel::encoder_points`]), so that it sees the density it knows.
+    #[serde(default)]
+    pub encoder_points: Option<usize>,
     /// How the input is normalised.
     pub frame: InputFrame,
     /// Taubin smoothing iterations of the mesh (0: the marching-cubes mesh as is, the paper's).
@@ -105,25 +109,45 @@ pub struct Reconstruction {
 /// Minimum number of input points.
 pub const MIN_POINTS: usize = 100;
 
-/// Load the model folder layout `DIR/vae/` and `DIR/prior/` (run folders).
+/// Load the model folder layout `DIR/vae/` and `DIR/prior/` (run folders). Without `prior/`
+/// the VAE loads alone ([`LatentModel::without_prior`]).
 pub fn load_model(dir: &Path, device: &Device) -> Result<LatentModel> {
     let (vae_config, vae) = load_run(&dir.join("vae"), device, |c: &VaeConfig, d| {
         c.validate()?;
         Ok(Vae::new(c, d))
     })?;
+    let encoder_points = trained_input_points(&dir.join("vae").join("train.json"))?;
+    if !dir.join("prior").exists() {
+        let mut model = LatentModel::without_prior(vae_config, vae, device.clone());
+        model.encoder_points = encoder_points;
+        return Ok(model);
+    }
     let (denoiser_config, denoiser) =
         load_run(&dir.join("prior"), device, |c: &DenoiserConfig, d| {
             c.validate()?;
             Ok(Denoiser::new(c, d))
         })?;
     check_pair(&vae_config, &denoiser_config, &dir.display().to_string())?;
-    Ok(LatentModel::new(
-        vae_config,
-        vae,
-        denoiser_config,
-        denoiser,
-        device.clone(),
-    ))
+    let mut model = LatentModel::new(vae_config, vae, denoiser_config, denoiser, device.clone());
+    model.encoder_points = encoder_points;
+    Ok(model)
+}
+
+/// The encoder input count a VAE run trained with, from its `train.json`; the paper's 2048
+/// when the run folder has none.
+fn trained_input_points(path: &Path) -> Result<usize> {
+    if !path.exists() {
+        return Ok(PAPER_ENCODER_POINTS);
+    }
+    let tc: TrainVaeConfig = read_config(path)?;
+    Ok(tc.data.input_points)
+}
+
+/// The encoder input count of a VAE's `train.json` text (for an embedded model).
+pub fn input_points_of(train_json: &str) -> Result<usize> {
+    let tc: TrainVaeConfig = serde_json::from_str(train_json)
+        .map_err(|e| ModelError::Invalid(format!("embedded train.json: {e}")))?;
+    Ok(tc.data.input_points)
 }
 
 /// Build the model from config JSON and weights bytes (for a model embedded in a binary).
@@ -140,8 +164,8 @@ pub fn model_from_bytes(
     vc.validate()?;
     dc.validate()?;
     check_pair(&vc, &dc, "embedded model")?;
-    let vae = module_from_bytes(Vae::new(&vc, device), vae_weights, "embedded VAE")?;
-    let denoiser = module_from_bytes(Denoiser::new(&dc, device), prior_weights, "embedded prior")?;
+    let vae = Vae::new(&vc, device).with_weights(vae_weights, "embedded VAE")?;
+    let denoiser = Denoiser::new(&dc, device).with_weights(prior_weights, "embedded prior")?;
     Ok(LatentModel::new(vc, vae, dc, denoiser, device.clone()))
 }
 
@@ -168,15 +192,28 @@ pub fn input_frame(points: &[Point3], frame: InputFrame) -> Result<Normalization
     })
 }
 
-/// The start of a reconstruction: the cloud's frame, the cloud in it, and `u0`, a posterior
-/// sample of its encoding in the prior's space (as [`reconstruct`] draws it for sample `k`),
-/// with the random stream positioned for the sampler.
+/// The start of a reconstruction, as [`reconstruct`] draws it for sample `k`.
+pub struct InitialLatent {
+    /// The cloud's frame.
+    pub frame: Normalization,
+    /// The cloud in it.
+    pub scan: Vec<Point3>,
+    /// `u0`: a posterior sample of the encoding, in the prior's space (where the paper's
+    /// samplers start).
+    pub u0: Vec<Real>,
+    /// The posterior mean, in the prior's space (what the encoder alone decodes).
+    pub mean: Vec<Real>,
+    /// The random stream, positioned for the sampler.
+    pub rng: ggl_core::rng::GglRng,
+}
+
+/// Encode `cloud` for sample `k` ([`InitialLatent`]).
 pub fn initial_latent(
     model: &LatentModel,
     cloud: &PointCloud,
     config: &ReconstructConfig,
     k: usize,
-) -> Result<(Normalization, Vec<Point3>, Vec<Real>, ggl_core::rng::GglRng)> {
+) -> Result<InitialLatent> {
     if cloud.len() < MIN_POINTS {
         return Err(ModelError::Invalid(format!(
             "the point cloud has {} points; at least {MIN_POINTS} are needed",
@@ -190,13 +227,14 @@ pub fn initial_latent(
         .map(|p| frame.normalize_point(p))
         .collect();
     let mut rng = seeded(derive_seed(config.seed, &format!("reconstruct-sample-{k}")));
-    let input: Vec<Point3> = if scan.len() >= config.encoder_points {
-        rand::seq::index::sample(&mut rng, scan.len(), config.encoder_points)
+    let count = config.encoder_points.unwrap_or(model.encoder_points);
+    let input: Vec<Point3> = if scan.len() >= count {
+        rand::seq::index::sample(&mut rng, scan.len(), count)
             .iter()
             .map(|i| scan[i])
             .collect()
     } else {
-        (0..config.encoder_points)
+        (0..count)
             .map(|_| scan[rng.random_range(0..scan.len())])
             .collect()
     };
@@ -209,14 +247,21 @@ pub fn initial_latent(
         TensorData::new(noise, model.shape()),
         &model.device,
     ));
-    let u0: Vec<Real> = z
-        .into_data()
-        .try_to_vec::<f32>()
-        .expect("f32")
-        .iter()
-        .map(|v| v / model.scale())
-        .collect();
-    Ok((frame, scan, u0, rng))
+    let to_prior = |t: Tensor<3>| -> Vec<Real> {
+        t.into_data()
+            .try_to_vec::<f32>()
+            .expect("f32")
+            .iter()
+            .map(|v| v / model.scale())
+            .collect()
+    };
+    Ok(InitialLatent {
+        frame,
+        scan,
+        u0: to_prior(z),
+        mean: to_prior(post.mean),
+        rng,
+    })
 }
 
 /// Reconstruct one sample from `cloud` (any frame). `k` numbers the sample (its seed is derived
@@ -234,8 +279,20 @@ pub fn reconstruct(
             config.resolution
         )));
     }
+    match &config.sampler {
+        Sampler::GgLangevin(_) => model.require_prior("GG-Langevin")?,
+        Sampler::Dps(_) => model.require_prior("DPS")?,
+        Sampler::Daps(_) => model.require_prior("DAPS")?,
+        Sampler::Map(_) | Sampler::Encoder => {}
+    }
     let t1 = Instant::now();
-    let (frame, scan, u0, mut rng) = initial_latent(model, cloud, config, k)?;
+    let InitialLatent {
+        frame,
+        scan,
+        u0,
+        mean,
+        mut rng,
+    } = initial_latent(model, cloud, config, k)?;
     let mut timings = Timings {
         encode_s: t1.elapsed().as_secs_f64(),
         ..Default::default()
@@ -264,7 +321,8 @@ pub fn reconstruct(
             let (u, t) = daps(model, &guidance, &u0, c, &mut rng, on_step);
             (u, t, c.levels * c.inner_steps)
         }
-        Sampler::Encoder => (u0, Vec::new(), 0),
+        // The encoder alone: the posterior's mean, not a draw from it.
+        Sampler::Encoder => (mean, Vec::new(), 0),
     };
     if u.iter().any(|v| !v.is_finite()) {
         return Err(ModelError::Invalid(

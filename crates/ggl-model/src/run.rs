@@ -27,6 +27,22 @@ pub fn module_to_bytes<M: Module>(module: &M) -> Result<Vec<u8>> {
     Ok(bytes.to_vec())
 }
 
+/// A module whose weights go to and come from burnpack bytes: by default the module's own
+/// record; a module may store a part of itself instead (the VAE stores its architecture's
+/// module, so the files do not depend on the enum around it).
+pub trait Weights: Module {
+    /// The weights as burnpack bytes.
+    fn to_weights(&self) -> Result<Vec<u8>> {
+        module_to_bytes(self)
+    }
+
+    /// Load burnpack `bytes` into `self` (freshly built from its config); `what` names the
+    /// source in errors.
+    fn with_weights(self, bytes: &[u8], what: &str) -> Result<Self> {
+        module_from_bytes(self, bytes, what)
+    }
+}
+
 /// Load burnpack `bytes` into `module` (freshly built from its config); `what` names the source
 /// in errors.
 pub fn module_from_bytes<M: Module>(module: M, bytes: &[u8], what: &str) -> Result<M> {
@@ -65,17 +81,17 @@ pub fn write_config<C: Serialize>(path: &Path, config: &C) -> Result<()> {
 }
 
 /// Save `module` with its config into `dir` (created if missing), atomically file by file.
-pub fn save_run<C: Serialize, M: Module>(dir: &Path, config: &C, module: &M) -> Result<()> {
+pub fn save_run<C: Serialize, M: Weights>(dir: &Path, config: &C, module: &M) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| ModelError::Io {
         path: dir.into(),
         source: e,
     })?;
-    write_bytes_atomically(&dir.join(WEIGHTS_FILE), &module_to_bytes(module)?)?;
+    write_bytes_atomically(&dir.join(WEIGHTS_FILE), &module.to_weights()?)?;
     write_config(&dir.join(CONFIG_FILE), config)
 }
 
 /// Load the config and weights of a run folder; `build` makes the module from the config.
-pub fn load_run<C: DeserializeOwned, M: Module>(
+pub fn load_run<C: DeserializeOwned, M: Weights>(
     dir: &Path,
     device: &Device,
     build: impl Fn(&C, &Device) -> Result<M>,
@@ -92,10 +108,7 @@ pub fn load_run<C: DeserializeOwned, M: Module>(
         path: weights_path.clone(),
         source: e,
     })?;
-    let module = module_from_bytes(
-        build(&config, device)?,
-        &bytes,
-        &weights_path.display().to_string(),
-    )?;
+    let module =
+        build(&config, device)?.with_weights(&bytes, &weights_path.display().to_string())?;
     Ok((config, module))
 }

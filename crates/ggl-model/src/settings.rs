@@ -188,7 +188,7 @@ pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<
         seed: 0,
         samples: 1,
         resolution: 256,
-        encoder_points: 2048,
+        encoder_points: None,
         frame: InputFrame::Auto,
         smooth_iterations: o.smooth,
     })

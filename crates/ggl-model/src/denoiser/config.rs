@@ -20,8 +20,17 @@ pub struct DenoiserConfig {
     pub dropout: f64,
     /// Channels of the sinusoidal noise embedding (reference 256). Default 256.
     pub noise_embedding: usize,
+    /// Factor on `c_noise = ln(sigma) / 4` before the sinusoids. Default 1: `c_noise` itself,
+    /// as EDM and VecSet embed it, so that the embedding varies smoothly over the trained
+    /// range of sigma. A config file that does not name it gets 1000, the factor of models made
+    /// before the field existed (with it most channels wrap around many times over that range).
+    #[serde(default = "legacy_noise_scale")]
+    pub noise_scale: f32,
     /// Number of shape classes for class conditioning; 0 turns it off. Default 0.
     pub classes: usize,
+    /// A learned embedding per token position, added to the tokens: needed where tokens have
+    /// fixed places (the grid VAE's cells), not for the VecSet's token set. Default false.
+    pub positions: bool,
     /// Latents are divided by this before the prior sees them, so that they have about unit
     /// variance (sigma_data = 1); measured on the training latents. Default 1.
     pub latent_scale: f32,
@@ -38,10 +47,16 @@ impl Default for DenoiserConfig {
             ff_mult: 4,
             dropout: 0.1,
             noise_embedding: 256,
+            noise_scale: 1.0,
             classes: 0,
+            positions: false,
             latent_scale: 1.0,
         }
     }
+}
+
+fn legacy_noise_scale() -> f32 {
+    1000.0
 }
 
 impl DenoiserConfig {

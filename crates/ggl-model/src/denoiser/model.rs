@@ -1,4 +1,4 @@
-use burn::module::Module;
+use burn::module::{Module, Param};
 use burn::nn::{
     Embedding, EmbeddingConfig, Initializer, LayerNorm, LayerNormConfig, Linear, LinearConfig,
 };
@@ -61,10 +61,13 @@ pub struct Denoiser {
     noise_mlp1: Linear,
     noise_mlp2: Linear,
     class_embedding: Option<Embedding>,
+    /// `[M, W]`, one row per token position.
+    positions: Option<Param<Tensor<2>>>,
     blocks: Vec<DenoiserBlock>,
     out_norm: LayerNorm,
     output: Linear,
     noise_channels: usize,
+    noise_scale: f32,
 }
 
 impl Denoiser {
@@ -77,6 +80,13 @@ impl Denoiser {
             noise_mlp2: LinearConfig::new(w, w).init(device),
             class_embedding: (config.classes > 0)
                 .then(|| EmbeddingConfig::new(config.classes, w).init(device)),
+            positions: config.positions.then(|| {
+                Initializer::Normal {
+                    mean: 0.0,
+                    std: 0.02,
+                }
+                .init([config.tokens, w], device)
+            }),
             blocks: (0..config.blocks)
                 .map(|_| DenoiserBlock {
                     norm1: AdaLayerNorm::new(w, device),
@@ -90,19 +100,20 @@ impl Denoiser {
                 .with_initializer(Initializer::Zeros)
                 .init(device),
             noise_channels: config.noise_embedding,
+            noise_scale: config.noise_scale,
         }
     }
 
-    /// Sinusoidal embedding of `c_noise` `[B]` into `[B, noise_channels]`.
-    fn noise_features(&self, c_noise: Tensor<1>) -> Tensor<2> {
+    /// Sinusoidal embedding of `c_noise = ln(sigma) / 4` `[B]` into `[B, noise_channels]`
+    /// (times the config's `noise_scale` first).
+    pub fn noise_features(&self, c_noise: Tensor<1>) -> Tensor<2> {
         let half = self.noise_channels / 2;
         let device = c_noise.device();
         let freqs: Vec<f32> = (0..half)
             .map(|i| (-(10_000f32).ln() * i as f32 / half as f32).exp())
             .collect();
         let f = Tensor::<2>::from_data(TensorData::new(freqs, [1, half]), &device);
-        // c_noise = ln(sigma) / 4 is small; scale it up as positional encodings expect.
-        let arg = c_noise.unsqueeze_dim::<2>(1).mul_scalar(1000.0) * f;
+        let arg = c_noise.unsqueeze_dim::<2>(1).mul_scalar(self.noise_scale) * f;
         Tensor::cat(vec![arg.clone().cos(), arg.sin()], 1)
     }
 
@@ -124,6 +135,9 @@ impl Denoiser {
             t = t + emb.forward(c.unsqueeze_dim::<2>(1)).squeeze_dim(1);
         }
         let mut h = self.input.forward(x);
+        if let Some(p) = &self.positions {
+            h = h + p.val().unsqueeze_dim::<3>(0);
+        }
         for block in &self.blocks {
             h = block.forward(h, t.clone());
         }
@@ -148,3 +162,5 @@ impl Denoiser {
         col(c_skip) * z.clone() + col(c_in.clone()) * self.network(z * col(c_in), c_noise, class)
     }
 }
+
+impl crate::run::Weights for Denoiser {}

@@ -185,9 +185,12 @@ pub fn draw_input<R: rand::Rng + ?Sized>(
     pts
 }
 
-/// Farthest-point query tokens of an input cloud, flat. The walk starts at the point farthest
+/// Farthest-point query tokens of an input cloud, flat (none for `tokens` 0). The walk starts at the point farthest
 /// from the centroid, so the queries (and the encoding) do not depend on the points' order.
 pub fn fps_queries(input: &[Point3], tokens: usize) -> Result<Vec<f32>> {
+    if tokens == 0 {
+        return Ok(Vec::new());
+    }
     let n = input.len().max(1) as f32;
     let centroid = input
         .iter()

@@ -4,10 +4,12 @@ pub mod checkpoint;
 pub mod data;
 pub mod log;
 mod prior;
+mod schedule;
 mod session;
 mod vae;
 
 pub use prior::{TrainPriorConfig, train_prior};
+pub use schedule::{LrDecay, LrSchedule};
 pub use vae::{TrainVaeConfig, train_vae};
 
 /// What a training loop reports after each step.

@@ -14,7 +14,7 @@ use crate::run::{load_run, write_config};
 use crate::train::data::{BatchConfig, ShapeSet, draw_input, fps_queries};
 use crate::train::session::{LoopSettings, open_run, run_steps, single_graph};
 use crate::train::{StepReport, TrainSummary};
-use crate::vae::{Vae, VaeConfig};
+use crate::vae::{Vae, VaeArchitecture, VaeConfig};
 use crate::{ModelError, Result};
 
 /// How the denoiser is trained: `ln sigma ~ N(mean, std^2)`, loss
@@ -174,6 +174,11 @@ pub fn train_prior(
             dc.tokens, dc.channels, vc.tokens, vc.channels
         )));
     }
+    if vc.architecture == VaeArchitecture::Grid && !dc.positions {
+        return Err(ModelError::Invalid(
+            "the grid VAE's latent tokens have fixed places: set \"positions\": true in the prior's model config".into(),
+        ));
+    }
     if dc.classes > 0 && dc.classes < set.classes.len() {
         return Err(ModelError::Invalid(format!(
             "{} classes configured for {} in the data",
@@ -216,7 +221,8 @@ pub fn train_prior(
         title: "denoiser training loss",
         columns: &COLUMNS,
         steps: tc.steps,
-        lr: tc.lr,
+        lr: crate::train::LrSchedule::constant(tc.lr),
+        max_seconds: None,
         checkpoint_seconds: tc.checkpoint_seconds,
     };
     let (b, m, c) = (tc.batch, dc.tokens, dc.channels);

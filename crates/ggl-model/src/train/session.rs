@@ -11,9 +11,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::run::{module_from_bytes, module_to_bytes, read_config, save_run};
+use crate::run::{Weights, read_config, save_run};
 use crate::train::checkpoint::{self, Checkpoint, CheckpointState};
 use crate::train::log::LossLog;
+use crate::train::schedule::LrSchedule;
 use crate::train::{StepReport, TrainSummary};
 use crate::{ModelError, Result};
 
@@ -64,10 +65,13 @@ pub(crate) struct LoopSettings<'a, C> {
     pub columns: &'a [&'a str],
     /// Total steps.
     pub steps: usize,
-    /// Learning rate.
-    pub lr: f64,
+    /// Learning rate of each step.
+    pub lr: LrSchedule,
     /// Seconds between checkpoints.
     pub checkpoint_seconds: f64,
+    /// Stop once this many seconds of training (over all sessions) are done, even before
+    /// `steps`; `None`: no limit.
+    pub max_seconds: Option<f64>,
 }
 
 /// One step's gradients in the model's parameters, with the values of its loss.
@@ -155,7 +159,7 @@ where
 /// Run optimiser steps from the checkpoint (if any) to `settings.steps`. `step_grads(model,
 /// step)` gives the step's gradients and loss values; the loop steps the optimiser, logs,
 /// reports, and checkpoints every `checkpoint_seconds` and at the end.
-pub(crate) fn run_steps<M: Module, C: Serialize>(
+pub(crate) fn run_steps<M: Weights, C: Serialize>(
     settings: &LoopSettings<'_, C>,
     mut model: M,
     mut optim: ModuleOptimizer,
@@ -167,7 +171,7 @@ pub(crate) fn run_steps<M: Module, C: Serialize>(
     let (mut step, mut seconds) = (0, 0.0);
     let mut log = LossLog::new(s.columns);
     if let Some(c) = ckpt {
-        model = module_from_bytes(model, &c.model, "checkpoint")?;
+        model = model.with_weights(&c.model, "checkpoint")?;
         optim = optim
             .from_bytes(burn::tensor::Bytes::from_bytes_vec(c.optimizer))
             .map_err(|e| ModelError::Weights {
@@ -190,7 +194,7 @@ pub(crate) fn run_steps<M: Module, C: Serialize>(
         checkpoint::save(
             s.out,
             &CheckpointState { step, seconds },
-            &module_to_bytes(model)?,
+            &model.to_weights()?,
             &opt,
         )?;
         save_run(s.out, s.config, model)?;
@@ -200,14 +204,14 @@ pub(crate) fn run_steps<M: Module, C: Serialize>(
     let session = Instant::now();
     let mut last_save = Instant::now();
     let start_step = step;
-    while step < s.steps {
+    while step < s.steps && s.max_seconds.is_none_or(|m| seconds < m) {
         let t0 = Instant::now();
         let StepGrads {
             grads,
             total,
             parts,
         } = step_grads(&model, step)?;
-        model = optim.step(s.lr, model, grads);
+        model = optim.step(s.lr.at(step), model, grads);
         step += 1;
         let dt = t0.elapsed().as_secs_f64();
         seconds += dt;

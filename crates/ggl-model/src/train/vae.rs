@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::run::write_config;
 use crate::train::data::{BatchConfig, ShapeSet, draw_shape_batch};
 use crate::train::session::{LoopSettings, open_run, run_steps, sharded};
-use crate::train::{StepReport, TrainSummary};
+use crate::train::{LrDecay, LrSchedule, StepReport, TrainSummary};
 use crate::vae::{Vae, VaeConfig};
 use crate::{ModelError, Result};
 
@@ -26,8 +26,15 @@ pub struct TrainVaeConfig {
     pub steps: usize,
     /// Shapes per step. Default 8.
     pub batch: usize,
-    /// AdamW learning rate (reference 5e-5 at a far larger batch). Default 3e-4.
+    /// AdamW learning rate (reference 5e-5 at a far larger batch), the peak of the schedule.
+    /// Default 3e-4.
     pub lr: f64,
+    /// Steps of linear warm-up to `lr`. Default 0.
+    pub warmup_steps: usize,
+    /// What the rate does after the warm-up. Default constant.
+    pub lr_decay: LrDecay,
+    /// Where a cosine decay ends at the last step, as a fraction of `lr`. Default 0.1.
+    pub final_lr_fraction: f64,
     /// AdamW betas (reference 0.3, 0.9). Default (0.9, 0.99).
     pub betas: (f32, f32),
     /// AdamW weight decay. Default 1e-4.
@@ -44,6 +51,10 @@ pub struct TrainVaeConfig {
     pub seed: u64,
     /// Seconds between checkpoints. Default 120.
     pub checkpoint_seconds: f64,
+    /// A budget of training seconds (over resumed sessions): training stops at the first
+    /// step past it, even before `steps` (for comparing models at equal time; the step count
+    /// then depends on the machine). Default none.
+    pub max_seconds: Option<f64>,
     /// How batches are drawn.
     pub data: BatchConfig,
     /// Shards of each batch differentiated at the same time on the CPU's threads (data
@@ -64,6 +75,9 @@ impl Default for TrainVaeConfig {
             steps: 2000,
             batch: 8,
             lr: 3e-4,
+            warmup_steps: 0,
+            lr_decay: LrDecay::Constant,
+            final_lr_fraction: 0.1,
             betas: (0.9, 0.99),
             weight_decay: 1e-4,
             near_weight: 10.0,
@@ -72,6 +86,7 @@ impl Default for TrainVaeConfig {
             kl_weight: 1e-3,
             seed: 0,
             checkpoint_seconds: 120.0,
+            max_seconds: None,
             data: BatchConfig::default(),
             shards: 2,
         }
@@ -118,7 +133,7 @@ fn draw_vae_batch(
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..b {
         let s = &set.samples[rng.random_range(0..set.samples.len())];
-        let sb = draw_shape_batch(s, d, vc.tokens, &mut rng)?;
+        let sb = draw_shape_batch(s, d, vc.query_tokens(), &mut rng)?;
         input.extend(sb.input);
         queries.extend(sb.queries);
         points.extend(sb.points);
@@ -162,7 +177,10 @@ fn vae_loss(
     );
     let posterior = vae.encode(
         t3(rows(&batch.input, d.input_points * 3), d.input_points),
-        t3(rows(&batch.queries, vc.tokens * 3), vc.tokens),
+        t3(
+            rows(&batch.queries, vc.query_tokens() * 3),
+            vc.query_tokens(),
+        ),
     );
     let z = posterior.sample(noise);
     let tokens = vae.decode_tokens(z);
@@ -253,8 +271,15 @@ pub fn train_vae(
         title: "VAE training loss",
         columns: &COLUMNS,
         steps: tc.steps,
-        lr: tc.lr,
+        lr: LrSchedule {
+            peak: tc.lr,
+            warmup: tc.warmup_steps,
+            decay: tc.lr_decay,
+            final_fraction: tc.final_lr_fraction,
+            steps: tc.steps,
+        },
         checkpoint_seconds: tc.checkpoint_seconds,
+        max_seconds: tc.max_seconds,
     };
     run_steps(
         &settings,

@@ -1,15 +1,57 @@
 use serde::{Deserialize, Serialize};
 
-/// The architecture of the rebalanced VecSet VAE. The paper's reference sizes are in the
-/// field docs; the defaults are a small model that trains on a 2-core CPU.
+/// Which shape of model maps point clouds to latents and latents to signed distance.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VaeArchitecture {
+    /// The paper's rebalanced VecSet: `tokens` latent tokens found by farthest-point sampling,
+    /// decoded by self-attention and one cross-attention per query.
+    #[default]
+    VecSet,
+    /// Latent cells on a fixed `cells^3` grid over `[-1, 1]^3` (`tokens = cells^3`), decoded
+    /// by 3D convolutions into a finer feature grid that is interpolated at each query and
+    /// read out by a small MLP ([`GridConfig`]).
+    Grid,
+}
+
+/// The sizes of the [`VaeArchitecture::Grid`] model (unused by the VecSet).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GridConfig {
+    /// Latent cells per axis; the latent has `cells^3` tokens of `channels`. Default 8.
+    pub cells: usize,
+    /// Channels of the decoder's feature grid (`2 * cells` per axis), and of the query's
+    /// Fourier-feature projection concatenated with them. Default 32.
+    pub features: usize,
+    /// Hidden width of the read-out MLP (two hidden layers). Default 64.
+    pub hidden: usize,
+}
+
+impl Default for GridConfig {
+    fn default() -> Self {
+        GridConfig {
+            cells: 8,
+            features: 32,
+            hidden: 64,
+        }
+    }
+}
+
+/// The architecture of the VAE. The paper's reference sizes are in the field docs; the
+/// defaults are a small model that trains on a 2-core CPU.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VaeConfig {
+    /// The shape of model. A config file that does not name it gets the VecSet, the only
+    /// architecture of files written before the grid existed.
+    #[serde(default)]
+    pub architecture: VaeArchitecture,
     /// Latent tokens M (reference 512). Default 128.
     pub tokens: usize,
     /// Channels per latent token C (reference 8). Default 16.
     pub channels: usize,
-    /// Transformer width (reference 512). Default 128.
+    /// Transformer width (reference 512). Default 128. For the grid: the width of the encoder's
+    /// point MLP and convolutions and of the decoder's first convolution.
     pub width: usize,
     /// Attention heads (reference 8 of 64). Default 4.
     pub heads: usize,
@@ -21,6 +63,8 @@ pub struct VaeConfig {
     pub frequencies: usize,
     /// Hidden width of the GEGLU feed-forward layers, in multiples of the width. Default 4.
     pub ff_mult: usize,
+    /// The grid model's sizes (used when `architecture` is `grid`).
+    pub grid: GridConfig,
 }
 
 impl Default for VaeConfig {
@@ -34,11 +78,34 @@ impl Default for VaeConfig {
             decoder_blocks: 2,
             frequencies: 8,
             ff_mult: 4,
+            architecture: VaeArchitecture::VecSet,
+            grid: GridConfig::default(),
         }
     }
 }
 
 impl VaeConfig {
+    /// The grid model with the given sizes (`tokens` set to `cells^3`), the transformer fields
+    /// at their defaults (unused).
+    pub fn grid(grid: GridConfig, channels: usize, width: usize) -> Self {
+        VaeConfig {
+            architecture: VaeArchitecture::Grid,
+            tokens: grid.cells.pow(3),
+            channels,
+            width,
+            grid,
+            ..VaeConfig::default()
+        }
+    }
+
+    /// Farthest-point query tokens the encoder needs per input cloud (none for the grid).
+    pub fn query_tokens(&self) -> usize {
+        match self.architecture {
+            VaeArchitecture::VecSet => self.tokens,
+            VaeArchitecture::Grid => 0,
+        }
+    }
+
     /// The paper's reference architecture (METHOD.md).
     pub fn reference() -> Self {
         VaeConfig {
@@ -50,6 +117,8 @@ impl VaeConfig {
             decoder_blocks: 8,
             frequencies: 8,
             ff_mult: 4,
+            architecture: VaeArchitecture::VecSet,
+            grid: GridConfig::default(),
         }
     }
 
@@ -70,6 +139,22 @@ impl VaeConfig {
                 "width {} is not a multiple of heads {}",
                 self.width, self.heads
             ));
+        }
+        if self.architecture == VaeArchitecture::Grid {
+            let g = &self.grid;
+            if g.cells < 2 || g.features == 0 || g.hidden == 0 {
+                return bad(format!(
+                    "grid sizes must be positive with at least 2 cells per axis (got cells {}, features {}, hidden {})",
+                    g.cells, g.features, g.hidden
+                ));
+            }
+            if self.tokens != g.cells.pow(3) {
+                return bad(format!(
+                    "the grid model has cells^3 = {} tokens, but tokens is {}",
+                    g.cells.pow(3),
+                    self.tokens
+                ));
+            }
         }
         if self.frequencies > 16 {
             return bad(format!("frequencies {} is above 16", self.frequencies));

@@ -1,30 +1,30 @@
-//! The decoder: a token part that depends on the latent only (computed once per latent) and
+//! The VecSet decoder: a token part that depends on the latent only (computed once per latent) and
 //! a query part evaluated for any number of point batches, with the exact spatial gradient.
 
 use burn::tensor::Tensor;
 
 use crate::attention::KeysValues;
-use crate::vae::Vae;
+use crate::vae::VecSetVae;
 
-/// The decoder's latent-only part, ready for queries.
+/// The VecSet decoder's latent-only part: keys and values of the final cross-attention.
 #[derive(Clone, Debug)]
-pub struct DecoderTokens {
+pub struct VecSetTokens {
     kv: KeysValues,
 }
 
 const LN_EPS: f32 = 1e-5;
 
-impl Vae {
+impl VecSetVae {
     /// Run the token part of the decoder on latents.
     ///
     /// # Shapes
     /// - `z`: `[B, M, C]`
-    pub fn decode_tokens(&self, z: Tensor<3>) -> DecoderTokens {
+    pub fn decode_tokens(&self, z: Tensor<3>) -> VecSetTokens {
         let mut x = self.from_latent.forward(z);
         for block in &self.decoder_blocks {
             x = block.forward(x);
         }
-        DecoderTokens {
+        VecSetTokens {
             kv: self.query_attn.keys_values(self.context_norm.forward(x)),
         }
     }
@@ -33,7 +33,7 @@ impl Vae {
     ///
     /// # Shapes
     /// - `x`: `[B, N, 3]`, output: `[B, N]`
-    pub fn sdf(&self, tokens: &DecoderTokens, x: Tensor<3>) -> Tensor<2> {
+    pub fn sdf(&self, tokens: &VecSetTokens, x: Tensor<3>) -> Tensor<2> {
         let q = self.embed.forward(x);
         let h = self.query_attn.attend(q, &tokens.kv);
         self.to_sdf.forward(self.out_norm.forward(h)).squeeze_dim(2)
@@ -44,11 +44,7 @@ impl Vae {
     ///
     /// # Shapes
     /// - `x`: `[B, N, 3]`, output: `([B, N], [B, N, 3])`
-    pub fn sdf_with_gradient(
-        &self,
-        tokens: &DecoderTokens,
-        x: Tensor<3>,
-    ) -> (Tensor<2>, Tensor<3>) {
+    pub fn sdf_with_gradient(&self, tokens: &VecSetTokens, x: Tensor<3>) -> (Tensor<2>, Tensor<3>) {
         let [b, n, _] = x.dims();
         let (q, dq) = self.embed.forward_with_tangents(x);
         let (h, dh) = self.query_attn.attend_with_tangents(q, dq, &tokens.kv);

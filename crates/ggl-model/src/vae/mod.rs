@@ -1,13 +1,17 @@
-//! The rebalanced VecSet VAE.
+//! The VAE: the rebalanced VecSet of the paper, or a latent grid with a local decoder.
 
 mod config;
 mod decoder;
+mod dispatch;
+mod grid;
 mod model;
 mod oracle;
 
-pub use config::VaeConfig;
-pub use decoder::DecoderTokens;
-pub use model::{Posterior, Vae};
+pub use config::{GridConfig, VaeArchitecture, VaeConfig};
+pub use decoder::VecSetTokens;
+pub use dispatch::{DecoderTokens, Vae};
+pub use grid::{FeatureGrid, GridVae};
+pub use model::{Posterior, VecSetVae};
 pub use oracle::LatentSdf;
 
 /// Helpers for tests and benches.
@@ -15,17 +19,27 @@ pub mod testing {
     use burn::module::Param;
     use burn::tensor::{Tensor, TensorData};
 
+    use burn::nn::Linear;
+
     use super::Vae;
 
-    /// Give the (zero-initialised) SDF head deterministic non-zero weights, so that gradient
-    /// checks do not compare zeros.
+    fn sdf_head(vae: &mut Vae) -> &mut Linear {
+        match vae {
+            Vae::VecSet(v) => &mut v.to_sdf,
+            Vae::Grid(v) => &mut v.to_sdf,
+        }
+    }
+
+    /// Give the SDF head (zero-initialised in the VecSet) deterministic non-zero weights, so
+    /// that gradient checks do not compare zeros.
     pub fn randomise_sdf_head(mut vae: Vae, seed: u64) -> Vae {
-        let w = vae.to_sdf.weight.val();
+        let head = sdf_head(&mut vae);
+        let w = head.weight.val();
         let [d, o] = w.dims();
         let vals: Vec<f32> = (0..d * o)
             .map(|i| (((i as u64 + seed) as f32) * 1.618).sin() * 0.3)
             .collect();
-        vae.to_sdf.weight = Param::from_tensor(Tensor::<2>::from_data(
+        head.weight = Param::from_tensor(Tensor::<2>::from_data(
             TensorData::new(vals, [d, o]),
             &w.device(),
         ));
@@ -34,18 +48,31 @@ pub mod testing {
 
     /// Add `delta` to the SDF head's bias (moves the zero level set of an untrained model).
     pub fn shift_sdf_bias(mut vae: Vae, delta: f32) -> Vae {
-        if let Some(b) = &vae.to_sdf.bias {
+        let head = sdf_head(&mut vae);
+        if let Some(b) = &head.bias {
             let shifted = b.val().add_scalar(delta);
-            vae.to_sdf.bias = Some(Param::from_tensor(shifted));
+            head.bias = Some(Param::from_tensor(shifted));
         }
         vae
     }
 
     /// Turn off the posterior noise of an (untrained) encoder: samples equal the mean.
     pub fn deterministic_encoder(mut vae: Vae) -> Vae {
-        vae.to_log_var.weight = Param::from_tensor(vae.to_log_var.weight.val().zeros_like());
-        if let Some(b) = &vae.to_log_var.bias {
-            vae.to_log_var.bias = Some(Param::from_tensor(b.val().zeros_like().sub_scalar(30.0)));
+        match &mut vae {
+            Vae::VecSet(v) => {
+                let l = &mut v.to_log_var;
+                l.weight = Param::from_tensor(l.weight.val().zeros_like());
+                if let Some(b) = &l.bias {
+                    l.bias = Some(Param::from_tensor(b.val().zeros_like().sub_scalar(30.0)));
+                }
+            }
+            Vae::Grid(v) => {
+                let c = &mut v.to_log_var;
+                c.weight = Param::from_tensor(c.weight.val().zeros_like());
+                if let Some(b) = &c.bias {
+                    c.bias = Some(Param::from_tensor(b.val().zeros_like().sub_scalar(30.0)));
+                }
+            }
         }
         vae
     }

@@ -10,7 +10,7 @@ use crate::vae::VaeConfig;
 
 /// The rebalanced VecSet VAE: point clouds to latent token sets, latents to signed distance.
 #[derive(Module, Debug)]
-pub struct Vae {
+pub struct VecSetVae {
     pub(crate) embed: PointEmbed,
     pub(crate) encoder_cross: CrossAttentionBlock,
     pub(crate) encoder_blocks: Vec<SelfAttentionBlock>,
@@ -49,11 +49,11 @@ impl Posterior {
     }
 }
 
-impl Vae {
+impl VecSetVae {
     /// A freshly initialised VAE (the SDF head starts at zero).
     pub fn new(config: &VaeConfig, device: &Device) -> Self {
         let (w, h, ff) = (config.width, config.heads, config.ff_mult);
-        Vae {
+        VecSetVae {
             embed: PointEmbed::new(config.frequencies, w, device),
             encoder_cross: CrossAttentionBlock::new(w, h, ff, device),
             encoder_blocks: (0..config.encoder_blocks)

@@ -10,17 +10,19 @@ use crate::train::data::fps_queries;
 use crate::vae::{DecoderTokens, Posterior, Vae, VaeConfig};
 
 impl Vae {
-    /// Encode one point cloud (unit-sphere frame) with farthest-point query tokens.
+    /// Encode one point cloud (unit-sphere frame), with farthest-point query tokens for the
+    /// VecSet.
     pub fn encode_cloud(
         &self,
         config: &VaeConfig,
         points: &[Point3],
         device: &Device,
     ) -> Result<Posterior> {
-        let queries = fps_queries(points, config.tokens)?;
+        let m = config.query_tokens();
+        let queries = fps_queries(points, m)?;
         let flat: Vec<f32> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
         let x = Tensor::<3>::from_data(TensorData::new(flat, [1, points.len(), 3]), device);
-        let q = Tensor::<3>::from_data(TensorData::new(queries, [1, config.tokens, 3]), device);
+        let q = Tensor::<3>::from_data(TensorData::new(queries, [1, m, 3]), device);
         Ok(self.encode(x, q))
     }
 }

@@ -1,0 +1,296 @@
+//! The grid VAE: a latent of `cells^3` tokens on a fixed grid over `[-1, 1]^3`, decoded into a
+//! finer feature grid that is interpolated at each query and read out by a small MLP.
+//!
+//! Every query sees only the features around it, so the decoder learns local geometry (a leg,
+//! a slat) once for the whole box instead of through global attention over a few tokens; on a
+//! CPU budget that is the difference between a field that fits thin parts and a flat one
+//! (MODELS.md). The convolutions run once per latent; a query costs a gather of 8 corners and
+//! the MLP, and its exact spatial gradient is the interpolation's plus the MLP's.
+
+use burn::module::Module;
+use burn::nn::conv::{Conv3d, Conv3dConfig, ConvTranspose3d, ConvTranspose3dConfig};
+use burn::nn::{Linear, LinearConfig, PaddingConfig3d};
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, IndexingUpdateOp, Int, Tensor, TensorData};
+
+use crate::embed::PointEmbed;
+use crate::vae::{Posterior, VaeConfig};
+
+/// The grid VAE's modules ([`crate::vae::VaeArchitecture::Grid`]).
+#[derive(Module, Debug)]
+pub struct GridVae {
+    /// Fourier features of each input point, then the first layer of the point MLP.
+    pub(crate) point_embed: PointEmbed,
+    pub(crate) point_mlp: [Linear; 2],
+    pub(crate) encoder_convs: [Conv3d; 2],
+    pub(crate) to_mean: Conv3d,
+    pub(crate) to_log_var: Conv3d,
+    pub(crate) from_latent: Conv3d,
+    pub(crate) upsample: ConvTranspose3d,
+    pub(crate) feature_conv: Conv3d,
+    /// Fourier features of the query, projected to the feature grid's channels.
+    pub(crate) query_embed: PointEmbed,
+    pub(crate) mlp: [Linear; 2],
+    pub(crate) to_sdf: Linear,
+    cells: usize,
+}
+
+/// The decoder's latent-only part: the feature grid, one row per fine cell.
+#[derive(Clone, Debug)]
+pub struct FeatureGrid {
+    /// `[B * S^3, F]`, row `b * S^3 + (i * S + j) * S + k` for the cell at `(i, j, k)`.
+    rows: Tensor<2>,
+    /// Cells per axis `S` of the feature grid.
+    size: usize,
+}
+
+fn conv(c_in: usize, c_out: usize, kernel: usize, device: &Device) -> Conv3d {
+    let pad = kernel / 2;
+    Conv3dConfig::new([c_in, c_out], [kernel; 3])
+        .with_padding(PaddingConfig3d::Explicit(pad, pad, pad))
+        .init(device)
+}
+
+/// `[B, R^3, C]` token rows to the `[B, C, R, R, R]` volume the convolutions take.
+fn tokens_to_volume(t: Tensor<3>, r: usize) -> Tensor<5> {
+    let [b, _, c] = t.dims();
+    t.swap_dims(1, 2).reshape([b, c, r, r, r])
+}
+
+/// The inverse of [`tokens_to_volume`].
+fn volume_to_tokens(v: Tensor<5>) -> Tensor<3> {
+    let [b, c, r, _, _] = v.dims();
+    v.reshape([b, c, r * r * r]).swap_dims(1, 2)
+}
+
+fn xyz(x: &Tensor<3>) -> Vec<f32> {
+    x.clone()
+        .into_data()
+        .try_to_vec::<f32>()
+        .expect("f32 points")
+}
+
+/// The cell of `[-1, 1]` that coordinate `v` falls in, on `r` cells; `None` outside.
+fn cell_of(v: f32, r: usize) -> Option<usize> {
+    let u = (v + 1.0) * 0.5 * r as f32;
+    (u >= 0.0 && u <= r as f32).then(|| (u as usize).min(r - 1))
+}
+
+/// Trilinear interpolation of a cell-centred grid of `s` cells per axis at the points `xyz`
+/// (flat), for batch rows `b = point / per_batch`: the 8 corner rows, their weights, and the
+/// weights' derivatives along x, y and z. Near the border the weights extrapolate linearly, so
+/// the field and its gradient stay continuous up to the box's faces.
+struct Corners {
+    rows: Vec<i64>,
+    weights: Vec<f32>,
+    /// `[point][axis][corner]`
+    tangents: Vec<f32>,
+}
+
+fn corners(xyz: &[f32], per_batch: usize, s: usize, with_tangents: bool) -> Corners {
+    let n = xyz.len() / 3;
+    let mut c = Corners {
+        rows: Vec::with_capacity(8 * n),
+        weights: Vec::with_capacity(8 * n),
+        tangents: Vec::with_capacity(if with_tangents { 24 * n } else { 0 }),
+    };
+    let du = 0.5 * s as f32; // du/dx
+    for p in 0..n {
+        let base = (p / per_batch * s * s * s) as i64;
+        let mut i0 = [0usize; 3];
+        let mut t = [0f32; 3];
+        for a in 0..3 {
+            let u = (xyz[3 * p + a] + 1.0) * du - 0.5;
+            let i = u.floor().clamp(0.0, (s - 2) as f32);
+            i0[a] = i as usize;
+            t[a] = u - i;
+        }
+        let w = |a: usize, d: usize| if d == 0 { 1.0 - t[a] } else { t[a] };
+        let dw = |d: usize| if d == 0 { -du } else { du };
+        for k in 0..8 {
+            let d = [k >> 2, (k >> 1) & 1, k & 1];
+            let cell = ((i0[0] + d[0]) * s + i0[1] + d[1]) * s + i0[2] + d[2];
+            c.rows.push(base + cell as i64);
+            c.weights.push(w(0, d[0]) * w(1, d[1]) * w(2, d[2]));
+        }
+        if with_tangents {
+            for a in 0..3 {
+                for k in 0..8 {
+                    let d = [k >> 2, (k >> 1) & 1, k & 1];
+                    let mut v = dw(d[a]);
+                    for o in (0..3).filter(|&o| o != a) {
+                        v *= w(o, d[o]);
+                    }
+                    c.tangents.push(v);
+                }
+            }
+        }
+    }
+    c
+}
+
+impl GridVae {
+    /// A freshly initialised grid VAE.
+    pub fn new(config: &VaeConfig, device: &Device) -> Self {
+        let g = &config.grid;
+        let (w, c, f, h) = (config.width, config.channels, g.features, g.hidden);
+        let lin = |i: usize, o: usize| LinearConfig::new(i, o).init(device);
+        GridVae {
+            point_embed: PointEmbed::new(config.frequencies, w, device),
+            point_mlp: [lin(w, w), lin(w, w)],
+            encoder_convs: [conv(w, w, 3, device), conv(w, w, 3, device)],
+            to_mean: conv(w, c, 1, device),
+            to_log_var: conv(w, c, 1, device),
+            from_latent: conv(c, w, 3, device),
+            upsample: ConvTranspose3dConfig::new([w, f], [2; 3])
+                .with_stride([2; 3])
+                .init(device),
+            feature_conv: conv(f, f, 3, device),
+            query_embed: PointEmbed::new(config.frequencies, f, device),
+            mlp: [lin(2 * f, h), lin(h, h)],
+            to_sdf: lin(h, 1),
+            cells: g.cells,
+        }
+    }
+
+    /// Encode point clouds: a point MLP, the mean of its features over the points in each
+    /// latent cell (empty cells and points outside `[-1, 1]^3` give nothing), convolutions.
+    ///
+    /// # Shapes
+    /// - `points`: `[B, N, 3]`, output: `[B, cells^3, C]` twice
+    pub fn encode(&self, points: Tensor<3>) -> Posterior {
+        let [b, n, _] = points.dims();
+        let r = self.cells;
+        let cells = r * r * r;
+        let device = points.device();
+        let flat = xyz(&points);
+        // Points outside the box go to one spare row past the grid, dropped below.
+        let spare = (b * cells) as i64;
+        let mut counts = vec![0f32; b * cells + 1];
+        let rows: Vec<i64> = (0..b * n)
+            .map(|p| {
+                let c = [0, 1, 2].map(|a| cell_of(flat[3 * p + a], r));
+                let row = match c {
+                    [Some(i), Some(j), Some(k)] => (p / n * cells + (i * r + j) * r + k) as i64,
+                    _ => spare,
+                };
+                counts[row as usize] += 1.0;
+                row
+            })
+            .collect();
+        let inv: Vec<f32> = counts.iter().map(|&c| 1.0 / c.max(1.0)).collect();
+        let mut h = relu(self.point_embed.forward(points));
+        h = relu(self.point_mlp[0].forward(h));
+        let h = self.point_mlp[1].forward(h);
+        let w = h.dims()[2];
+        let rows = Tensor::<1, Int>::from_data(TensorData::new(rows, [b * n]), &device);
+        let inv = Tensor::<2>::from_data(TensorData::new(inv, [b * cells + 1, 1]), &device);
+        let pooled = (Tensor::<2>::zeros([b * cells + 1, w], &device).select_assign(
+            0,
+            rows,
+            h.reshape([b * n, w]),
+            IndexingUpdateOp::Add,
+        ) * inv)
+            .slice([0..b * cells, 0..w])
+            .reshape([b, cells, w]);
+        let mut v = tokens_to_volume(pooled, r);
+        for c in &self.encoder_convs {
+            v = relu(c.forward(v));
+        }
+        Posterior {
+            mean: volume_to_tokens(self.to_mean.forward(v.clone())),
+            log_var: volume_to_tokens(self.to_log_var.forward(v)).clamp(-30.0, 20.0),
+        }
+    }
+
+    /// The feature grid of latents `z` `[B, cells^3, C]`.
+    pub fn decode_grid(&self, z: Tensor<3>) -> FeatureGrid {
+        let v = relu(self.from_latent.forward(tokens_to_volume(z, self.cells)));
+        let v = self.feature_conv.forward(relu(self.upsample.forward(v)));
+        let t = volume_to_tokens(v); // [B, S^3, F]
+        let [b, s3, f] = t.dims();
+        FeatureGrid {
+            rows: t.reshape([b * s3, f]),
+            size: 2 * self.cells,
+        }
+    }
+
+    fn interpolate(&self, grid: &FeatureGrid, x: &Tensor<3>, with_tangents: bool) -> Interp {
+        let [b, n, _] = x.dims();
+        let device = x.device();
+        let c = corners(&xyz(x), n, grid.size, with_tangents);
+        let f = grid.rows.dims()[1];
+        let rows = Tensor::<1, Int>::from_data(TensorData::new(c.rows, [b * n * 8]), &device);
+        let gathered = grid.rows.clone().select(0, rows).reshape([b * n, 8, f]);
+        let w = Tensor::<3>::from_data(TensorData::new(c.weights, [b * n, 8, 1]), &device);
+        let features = (gathered.clone() * w).sum_dim(1).reshape([b, n, f]);
+        let tangents = with_tangents.then(|| {
+            let dw = Tensor::<4>::from_data(TensorData::new(c.tangents, [b * n, 3, 8, 1]), &device);
+            (gathered.unsqueeze_dim::<4>(1) * dw)
+                .sum_dim(2)
+                .reshape([b, n, 3, f])
+                .swap_dims(1, 2)
+                .reshape([b, 3 * n, f])
+        });
+        Interp { features, tangents }
+    }
+
+    /// Signed distance at query points (raw, untruncated).
+    ///
+    /// # Shapes
+    /// - `x`: `[B, N, 3]`, output: `[B, N]`
+    pub fn sdf(&self, grid: &FeatureGrid, x: Tensor<3>) -> Tensor<2> {
+        let interp = self.interpolate(grid, &x, false);
+        let mut h = Tensor::cat(vec![interp.features, self.query_embed.forward(x)], 2);
+        for l in &self.mlp {
+            h = relu(l.forward(h));
+        }
+        self.to_sdf.forward(h).squeeze_dim(2)
+    }
+
+    /// Signed distance and its exact gradient in `x` (forward-mode tangents through the
+    /// interpolation weights, the Fourier features and the MLP); both stay differentiable in
+    /// the latent and the weights.
+    ///
+    /// # Shapes
+    /// - `x`: `[B, N, 3]`, output: `([B, N], [B, N, 3])`
+    pub fn sdf_with_gradient(&self, grid: &FeatureGrid, x: Tensor<3>) -> (Tensor<2>, Tensor<3>) {
+        let [b, n, _] = x.dims();
+        let interp = self.interpolate(grid, &x, true);
+        let (q, dq) = self.query_embed.forward_with_tangents(x);
+        let mut h = Tensor::cat(vec![interp.features, q], 2);
+        let mut dh = Tensor::cat(vec![interp.tangents.expect("asked for tangents"), dq], 2);
+        for l in &self.mlp {
+            let pre = l.forward(h);
+            let width = pre.dims()[2];
+            let on = pre.clone().greater_elem(0.0).float(); // relu'
+            let dpre = matmul_weight(dh, l);
+            dh = (dpre.reshape([b, 3, n, width]) * on.unsqueeze_dim::<4>(1)).reshape([
+                b,
+                3 * n,
+                width,
+            ]);
+            h = relu(pre);
+        }
+        let f = self.to_sdf.forward(h).squeeze_dim(2);
+        let df = matmul_weight(dh, &self.to_sdf)
+            .reshape([b, 3, n])
+            .swap_dims(1, 2);
+        (f, df)
+    }
+}
+
+struct Interp {
+    /// `[B, N, F]`
+    features: Tensor<3>,
+    /// `[B, 3N, F]`, axis-major.
+    tangents: Option<Tensor<3>>,
+}
+
+/// `t W` for tangents `[B, K, in]` and a linear layer's weight `[in, out]` (no bias).
+fn matmul_weight(t: Tensor<3>, l: &Linear) -> Tensor<3> {
+    let [b, k, i] = t.dims();
+    let w = l.weight.val();
+    let o = w.dims()[1];
+    t.reshape([b * k, i]).matmul(w).reshape([b, k, o])
+}
