@@ -29,7 +29,7 @@ pub enum ScanMode {
     Incomplete,
 }
 
-/// Settings of the virtual scanner. Defaults follow Points2Surf's scanner and METHOD.md.
+/// Settings of the virtual scanner. Defaults follow Points2Surf's scanner and docs/REFERENCE.md.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScanConfig {
     /// Sparse or incomplete.

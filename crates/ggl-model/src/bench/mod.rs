@@ -106,7 +106,7 @@ pub struct BenchConfig {
     pub seed: u64,
     /// Marching-cubes resolution.
     pub resolution: usize,
-    /// Points sampled on each surface for the metrics (METHOD.md: 30,000).
+    /// Points sampled on each surface for the metrics (docs/REFERENCE.md: 30,000).
     pub metric_points: usize,
     /// Points of a clean input.
     pub clean_points: usize,

@@ -86,7 +86,7 @@ impl ShapeSet {
     }
 }
 
-/// How VAE batches are drawn. Counts follow METHOD.md.
+/// How VAE batches are drawn. Counts follow docs/REFERENCE.md.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BatchConfig {

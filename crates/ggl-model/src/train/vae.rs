@@ -16,7 +16,7 @@ use crate::train::{LrDecay, LrSchedule, StepReport, TrainSummary};
 use crate::vae::{Vae, VaeConfig};
 use crate::{ModelError, Result};
 
-/// How the VAE is trained. The loss is METHOD.md's:
+/// How the VAE is trained. The loss is docs/REFERENCE.md's:
 /// `L1(volume) + near_weight * L1(near) + surface_weight * mean|f(surface)| +
 /// eikonal_weight * eikonal + kl_weight * KL`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

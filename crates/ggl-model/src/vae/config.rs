@@ -106,7 +106,7 @@ impl VaeConfig {
         }
     }
 
-    /// The paper's reference architecture (METHOD.md).
+    /// The paper's reference architecture (docs/REFERENCE.md).
     pub fn reference() -> Self {
         VaeConfig {
             tokens: 512,
