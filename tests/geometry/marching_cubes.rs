@@ -73,6 +73,22 @@ fn extracted_surfaces_are_closed_and_face_outwards() {
     }
 }
 
+/// The mesh of a 10-cell grid whose inner points take values from `draw` and whose border
+/// points are positive, so that the surface is closed.
+fn random_grid_mesh(mut draw: impl FnMut() -> Real) -> ggl_core::TriMesh {
+    let grid = GridSpec::cube(10);
+    let n = grid.points_per_axis();
+    let mut values = vec![1.0; n * n * n];
+    for k in 1..n - 1 {
+        for j in 1..n - 1 {
+            for i in 1..n - 1 {
+                values[grid.index(i, j, k)] = draw();
+            }
+        }
+    }
+    polygonize_grid(&grid, &values)
+}
+
 #[test]
 fn ambiguous_faces_stay_watertight() {
     // Random values on a small grid give every ambiguous case; the result must still have
@@ -80,17 +96,7 @@ fn ambiguous_faces_stay_watertight() {
     use rand::RngExt;
     let mut rng = seeded(7);
     for _ in 0..20 {
-        let grid = GridSpec::cube(10);
-        let n = grid.points_per_axis();
-        let mut values = vec![1.0f32; n * n * n];
-        for k in 1..n - 1 {
-            for j in 1..n - 1 {
-                for i in 1..n - 1 {
-                    values[grid.index(i, j, k)] = rng.random_range(-1.0..1.0);
-                }
-            }
-        }
-        let mesh = polygonize_grid(&grid, &values);
+        let mesh = random_grid_mesh(|| rng.random_range(-1.0..1.0));
         let r = mesh.edge_report();
         assert!(
             r.edges > 0 && r.boundary == 0 && r.non_manifold == 0,
@@ -116,7 +122,7 @@ fn hierarchical_matches_dense_with_far_fewer_points() {
     // Same cells crossed: same counts, and vertices at the same places.
     assert_eq!(dense.vertices.len(), hier.vertices.len());
     assert_eq!(dense.triangles.len(), hier.triangles.len());
-    let index = NearestNeighbors::new(&dense.vertices);
+    let index = NearestNeighbors::new(&dense.vertices).unwrap();
     let worst = index
         .nearest(&hier.vertices)
         .iter()
@@ -170,5 +176,47 @@ fn one_vertex_per_crossed_edge_on_smooth_fields() {
         }
         let (mesh, _) = extract_dense(&grid, &oracle).unwrap();
         assert_eq!(mesh.vertices.len(), crossed, "res {res}");
+    }
+}
+
+/// Every edge of the mesh welded by position is shared by exactly two triangles, and welding
+/// merged nothing.
+fn assert_watertight_when_welded(mesh: &ggl_core::TriMesh, what: &str) {
+    let welded = mesh.welded();
+    assert_eq!(
+        welded.vertices.len(),
+        mesh.vertices.len(),
+        "{what}: vertices at one position"
+    );
+    let r = welded.edge_report();
+    assert!(r.is_closed(), "{what}: {r:?}");
+}
+
+#[test]
+fn fields_that_are_zero_on_grid_points_stay_watertight_when_welded() {
+    // An octahedron whose faces pass through grid points (a 16-cell cube has its points at
+    // multiples of 1/8, exact in floats): the field is exactly zero at points that have up to
+    // three neighbours inside, each crossing ending on the point.
+    let octahedron = |p: &Point3| p.x.abs() + p.y.abs() + p.z.abs() - 0.75;
+    let oracle = move |p: &[Point3]| -> Vec<Real> { p.iter().map(octahedron).collect() };
+    let grid = GridSpec::cube(16);
+    assert_eq!(octahedron(&grid.point(8, 10, 12)), 0.0);
+    let (dense, _) = extract_dense(&grid, &oracle).unwrap();
+    assert_watertight_when_welded(&dense, "octahedron, dense");
+    let (hier, _) =
+        extract_hierarchical(&GridSpec::cube(64), &oracle, &HierarchicalConfig::default()).unwrap();
+    assert_watertight_when_welded(&hier, "octahedron, hierarchical");
+
+    // Values drawn from {-1, 0, 1} and from tiny magnitudes that round onto the grid point.
+    use rand::RngExt;
+    let mut rng = seeded(3);
+    for round in 0..20 {
+        let mesh = random_grid_mesh(|| match rng.random_range(0..4) {
+            0 => -1.0,
+            1 => 0.0,
+            2 => 1e-12,
+            _ => 1.0,
+        });
+        assert_watertight_when_welded(&mesh, &format!("random values, round {round}"));
     }
 }

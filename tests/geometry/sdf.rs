@@ -159,3 +159,50 @@ fn zero_area_meshes_are_rejected() {
     let err = MeshSdf::new(&mesh).unwrap_err();
     assert!(err.to_string().contains("zero surface area"), "{err}");
 }
+
+#[test]
+fn triangles_of_geometrically_growing_size_are_all_found() {
+    // Triangles whose sizes and places grow geometrically over five orders of magnitude: the
+    // tree stays within its depth bound and every query finds its own triangle.
+    let n = 120;
+    let x = |i: usize| 1e-2 * (1.1f32).powi(i as i32);
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for i in 0..n {
+        let s = 0.1 * x(i);
+        vertices.extend([
+            Point3::new(x(i), 0.0, 0.0),
+            Point3::new(x(i), s, 0.0),
+            Point3::new(x(i), 0.0, s),
+        ]);
+        let v = 3 * i as u32;
+        triangles.push([v, v + 1, v + 2]);
+    }
+    let mesh = ggl_core::TriMesh::new(vertices, triangles).unwrap();
+    let boxes: Vec<Aabb> = (0..n)
+        .map(|t| {
+            let [a, b, c] = mesh.triangle(t);
+            let mut bb = Aabb::new(a, a);
+            bb.grow(&b);
+            bb.grow(&c);
+            bb
+        })
+        .collect();
+    let depth = ggl_core::partitioning::Bvh::build(&boxes).depth();
+    assert!(depth <= ggl_core::partitioning::MAX_DEPTH, "depth {depth}");
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    for i in 0..n {
+        // Just off triangle i, far closer to it than to any other.
+        let p = Point3::new(1.01 * x(i), 0.02 * x(i), 0.02 * x(i));
+        let c = sdf.closest_point(&p);
+        assert_eq!(c.triangle as usize, i, "closest to triangle {i}");
+        assert!((c.distance / (0.01 * x(i)) - 1.0).abs() < 1e-3);
+        let o = Point3::new(1.05 * x(i), 0.02 * x(i), 0.02 * x(i));
+        let hit = sdf.ray_cast(&o, &Vector3::new(-1.0, 0.0, 0.0), Real::MAX);
+        assert_eq!(
+            hit.map(|h| h.triangle as usize),
+            Some(i),
+            "ray to triangle {i}"
+        );
+    }
+}

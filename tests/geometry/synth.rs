@@ -21,6 +21,9 @@ fn every_shape_is_one_closed_piece_in_the_unit_sphere() {
             let s = synthesize(&k, &config).unwrap();
             let r = s.mesh.edge_report();
             assert!(r.is_closed(), "{}: {r:?}", k.id());
+            // Mesh tools weld vertices by position on load; that must change nothing.
+            let welded = s.mesh.welded();
+            assert_eq!(welded.vertices.len(), s.mesh.vertices.len(), "{}", k.id());
             let max = s
                 .mesh
                 .vertices
@@ -106,4 +109,24 @@ fn a_full_resolution_shape_meshes_in_seconds() {
         assert_eq!(s.mesh.connected_components(), 1, "{category}");
         assert!(s.stats.evaluated_fraction() < 0.2);
     }
+}
+
+#[test]
+fn shapes_with_grid_points_on_their_surface_stay_watertight_when_welded() {
+    // `ggl data synth --category all --count 3 --seed 11` once wrote this car with two
+    // vertices at one position, where its field is exactly zero at a grid point.
+    let k = ShapeKey {
+        category: Category::Car,
+        split: Split::Train,
+        seed: 11,
+        index: 2,
+    };
+    let s = synthesize(&k, &SynthConfig::default()).unwrap();
+    let welded = s.mesh.welded();
+    assert_eq!(welded.vertices.len(), s.mesh.vertices.len());
+    assert!(
+        welded.edge_report().is_closed(),
+        "{:?}",
+        welded.edge_report()
+    );
 }

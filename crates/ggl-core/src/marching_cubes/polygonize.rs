@@ -103,6 +103,13 @@ fn fan_apex(edges: &[u8]) -> Option<usize> {
         .find(|&s| (2..l - 1).all(|k| !share_face(edges[s] as usize, edges[(s + k) % l] as usize)))
 }
 
+/// How close to a grid point, as a fraction of the edge, a vertex may lie. A value of exactly
+/// zero (or one so small that the crossing rounds onto the point) would otherwise put the
+/// vertices of every crossed edge at that point at one position: distinct vertices that mesh
+/// tools weld on load into an edge of four triangles. Kept off the ends, the vertices of
+/// different edges never coincide; the surface moves by at most this fraction of a cell.
+const EDGE_MARGIN: Real = 1e-3;
+
 /// Marks a vertex index as local to a cell layer's extra (centre) vertices.
 const EXTRA: u32 = 1 << 31;
 
@@ -195,7 +202,7 @@ pub fn polygonize_grid(grid: &GridSpec, values: &[Real]) -> TriMesh {
     let value = |i: usize, j: usize, k: usize| values[(k * n + j) * n + i];
     let crossed = |a: Real, b: Real| !a.is_nan() && !b.is_nan() && ((a < 0.0) != (b < 0.0));
     let lerp = |p: Point3, q: Point3, a: Real, b: Real| {
-        let t = a / (a - b);
+        let t = (a / (a - b)).clamp(EDGE_MARGIN, 1.0 - EDGE_MARGIN);
         p + (q - p) * t
     };
 

@@ -100,8 +100,8 @@ pub fn chamfer(pred: &PointCloud, gt: &PointCloud, fscore_threshold: Real) -> Re
             "cannot compare an empty point set".into(),
         ));
     }
-    let pred_index = NearestNeighbors::new(&pred.points);
-    let gt_index = NearestNeighbors::new(&gt.points);
+    let pred_index = NearestNeighbors::new(&pred.points)?;
+    let gt_index = NearestNeighbors::new(&gt.points)?;
     let (d_pg, a_pg, precision, s_pg, h_pg) = one_way(pred, gt, &gt_index, fscore_threshold);
     let (d_gp, a_gp, recall, s_gp, h_gp) = one_way(gt, pred, &pred_index, fscore_threshold);
     let fscore = if precision + recall > 0.0 {

@@ -3,6 +3,7 @@ use std::sync::Arc;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rayon::prelude::*;
 
+use crate::error::{Error, Result};
 use crate::math::{Point3, Real};
 
 /// Nearest-neighbour queries against a fixed set of points (a k-d tree from kiddo).
@@ -21,13 +22,21 @@ impl std::fmt::Debug for NearestNeighbors {
 }
 
 impl NearestNeighbors {
-    /// Index `points` (must not be empty).
-    pub fn new(points: &[Point3]) -> Self {
-        let entries: Vec<[Real; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
-        NearestNeighbors {
-            tree: Arc::new(ImmutableKdTree::new_from_slice(&entries).expect("points to index")),
-            len: points.len(),
+    /// Index `points`; an empty set, which has no nearest point to give, is an error.
+    pub fn new(points: &[Point3]) -> Result<Self> {
+        if points.is_empty() {
+            return Err(Error::InvalidGeometry(
+                "cannot index an empty point set for nearest-neighbour queries".into(),
+            ));
         }
+        let entries: Vec<[Real; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
+        let tree = ImmutableKdTree::new_from_slice(&entries).map_err(|e| {
+            Error::InvalidGeometry(format!("cannot index {} points: {e}", points.len()))
+        })?;
+        Ok(NearestNeighbors {
+            tree: Arc::new(tree),
+            len: points.len(),
+        })
     }
 
     /// The index of the indexed point nearest to `q`, and its distance.

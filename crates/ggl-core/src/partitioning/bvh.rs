@@ -34,9 +34,29 @@ pub struct Bvh {
 const BINS: usize = 16;
 const MAX_LEAF: usize = 4;
 
+/// Below this depth nodes are split by the surface-area heuristic; from it on, at the median
+/// by count, so that a mesh that would make SAH peel one primitive per level (sizes growing
+/// geometrically, say) still gets a shallow tree.
+const SAH_DEPTH: usize = 30;
+
+/// The deepest a leaf can lie (the root is depth 0). From [`SAH_DEPTH`] on every split halves
+/// the count, and fewer than 2^32 primitives (u32 indices) reach a leaf of at most
+/// [`MAX_LEAF`] = 2^2 in at most 30 halvings.
+pub const MAX_DEPTH: usize = SAH_DEPTH + 30;
+
+/// Entries a depth-first traversal needs when it pops one node and pushes at most both its
+/// children: one pending sibling per level of the path, plus the node itself. The queries of
+/// [`crate::query::MeshSdf`] use stacks of this size and so never drop a node.
+pub const TRAVERSAL_STACK: usize = MAX_DEPTH + 2;
+
 impl Bvh {
     /// Build over the boxes of the primitives (index `i` is primitive `i`).
     pub fn build(boxes: &[Aabb]) -> Bvh {
+        Self::build_with_sah_depth(boxes, SAH_DEPTH)
+    }
+
+    /// [`Bvh::build`] with median splits from depth `sah_depth` on.
+    fn build_with_sah_depth(boxes: &[Aabb], sah_depth: usize) -> Bvh {
         let mut bvh = Bvh {
             nodes: Vec::with_capacity(2 * boxes.len().max(1)),
             primitives: (0..boxes.len() as u32).collect(),
@@ -50,9 +70,9 @@ impl Bvh {
         if boxes.is_empty() {
             return bvh;
         }
-        // Iterative build: (node index, start, end).
-        let mut stack = vec![(0usize, 0usize, boxes.len())];
-        while let Some((node, start, end)) = stack.pop() {
+        // Iterative build: (node index, start, end, depth).
+        let mut stack = vec![(0usize, 0usize, boxes.len(), 0usize)];
+        while let Some((node, start, end, depth)) = stack.pop() {
             let prims = &mut bvh.primitives[start..end];
             let mut aabb = Aabb::empty();
             let mut cbox = Aabb::empty();
@@ -64,6 +84,8 @@ impl Bvh {
             let n = end - start;
             let split = if n <= MAX_LEAF {
                 None
+            } else if depth >= sah_depth {
+                Some(median_split(prims, &centroids, &cbox))
             } else {
                 sah_split(
                     prims,
@@ -88,16 +110,42 @@ impl Bvh {
             bvh.nodes.push(blank);
             bvh.nodes[node].start = left as u32;
             bvh.nodes[node].count = 0;
-            stack.push((left + 1, start + mid, end));
-            stack.push((left, start, start + mid));
+            stack.push((left + 1, start + mid, end, depth + 1));
+            stack.push((left, start, start + mid, depth + 1));
         }
         bvh
+    }
+
+    /// The depth of the deepest leaf (0 for a lone root); never more than [`MAX_DEPTH`].
+    pub fn depth(&self) -> usize {
+        let mut deepest = 0;
+        let mut stack = vec![(0usize, 0usize)];
+        while let Some((n, d)) = stack.pop() {
+            deepest = deepest.max(d);
+            let node = &self.nodes[n];
+            if !node.is_leaf() && node.start > 0 {
+                stack.push((node.start as usize, d + 1));
+                stack.push((node.start as usize + 1, d + 1));
+            }
+        }
+        deepest
     }
 
     /// The root's box.
     pub fn aabb(&self) -> Aabb {
         self.nodes[0].aabb
     }
+}
+
+/// Partition `prims` in two halves by count along the longest axis of their centroids' box.
+fn median_split(prims: &mut [u32], centroids: &[crate::math::Point3], cbox: &Aabb) -> usize {
+    let ext = cbox.extents();
+    let axis = (0..3).fold(0, |a, b| if ext[b] > ext[a] { b } else { a });
+    let mid = prims.len() / 2;
+    prims.select_nth_unstable_by(mid, |&a, &b| {
+        centroids[a as usize][axis].total_cmp(&centroids[b as usize][axis])
+    });
+    mid
 }
 
 /// Partition `prims` along the best binned-SAH plane; `None` when no split beats a leaf
@@ -182,6 +230,25 @@ fn sah_split(
 mod tests {
     use super::*;
     use crate::math::Point3;
+
+    #[test]
+    fn median_splits_halve_the_count_per_level() {
+        // The second half of MAX_DEPTH's bound: median splits reach leaves in log2(n / 4)
+        // levels, whatever the boxes.
+        let boxes: Vec<Aabb> = (0..10_000)
+            .map(|i| {
+                let x = 1.1f32.powi(i % 200) * 1e-3;
+                let p = Point3::new(x, (i as f32 * 0.37).sin(), 0.0);
+                Aabb::new(p, p + crate::math::Vector3::repeat(1e-3))
+            })
+            .collect();
+        let bvh = Bvh::build_with_sah_depth(&boxes, 0);
+        assert_eq!(
+            bvh.depth(),
+            (10_000f64 / MAX_LEAF as f64).log2().ceil() as usize
+        );
+        assert!(Bvh::build(&boxes).depth() <= MAX_DEPTH);
+    }
 
     #[test]
     fn every_primitive_in_exactly_one_leaf() {

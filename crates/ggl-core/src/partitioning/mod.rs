@@ -2,4 +2,4 @@
 
 mod bvh;
 
-pub use bvh::{Bvh, BvhNode};
+pub use bvh::{Bvh, BvhNode, MAX_DEPTH, TRAVERSAL_STACK};

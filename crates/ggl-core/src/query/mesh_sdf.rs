@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use crate::bounding_volume::Aabb;
 use crate::error::Result;
 use crate::math::{Point3, Real, Vector3};
-use crate::partitioning::Bvh;
+use crate::partitioning::{Bvh, TRAVERSAL_STACK};
 use crate::query::point_triangle::{TriangleFeature, closest_point_on_triangle};
 use crate::query::ray_triangle::{ray_triangle, triangle_solid_angle};
 use crate::shape::TriMesh;
@@ -182,7 +182,7 @@ impl MeshSdf {
     fn closest_local(&self, p: &Point3) -> (Real, usize, Point3, TriangleFeature) {
         let nodes = &self.bvh.nodes;
         let mut best = (Real::MAX, 0usize, *p, TriangleFeature::Face);
-        let mut stack: [(u32, Real); 64] = [(0, 0.0); 64];
+        let mut stack: [(u32, Real); TRAVERSAL_STACK] = [(0, 0.0); TRAVERSAL_STACK];
         let mut top = 1;
         stack[0] = (0, nodes[0].aabb.squared_distance(p));
         while top > 0 {
@@ -211,11 +211,11 @@ impl MeshSdf {
                 } else {
                     ((l + 1, dr), (l, dl))
                 };
-                if far.1 < best.0 && top < 64 {
+                if far.1 < best.0 {
                     stack[top] = far;
                     top += 1;
                 }
-                if near.1 < best.0 && top < 64 {
+                if near.1 < best.0 {
                     stack[top] = near;
                     top += 1;
                 }
@@ -244,7 +244,7 @@ impl MeshSdf {
     pub fn winding_number(&self, p: &Point3) -> Real {
         let nodes = &self.bvh.nodes;
         let mut sum = 0.0;
-        let mut stack = [0u32; 64];
+        let mut stack = [0u32; TRAVERSAL_STACK];
         let mut top = 1;
         while top > 0 {
             top -= 1;
@@ -262,7 +262,7 @@ impl MeshSdf {
                 for t in s..s + node.count as usize {
                     sum += triangle_solid_angle(p, &self.tris[t]);
                 }
-            } else if top + 2 <= 64 {
+            } else {
                 stack[top] = node.start;
                 stack[top + 1] = node.start + 1;
                 top += 2;
@@ -324,7 +324,7 @@ impl MeshSdf {
         let inv = Vector3::new(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z);
         let mut best: Option<(Real, usize)> = None;
         let mut limit = t_max;
-        let mut stack = [0u32; 64];
+        let mut stack = [0u32; TRAVERSAL_STACK];
         let mut top = 1;
         while top > 0 {
             top -= 1;
@@ -340,7 +340,7 @@ impl MeshSdf {
                         best = Some((h, t));
                     }
                 }
-            } else if top + 2 <= 64 {
+            } else {
                 let l = node.start;
                 let el = nodes[l as usize].aabb.ray_entry(origin, &inv, limit);
                 let er = nodes[l as usize + 1].aabb.ray_entry(origin, &inv, limit);

@@ -126,6 +126,36 @@ impl TriMesh {
         }
     }
 
+    /// The mesh with the vertices that share a position merged into one (the first of them
+    /// kept), as mesh tools such as trimesh, MeshLab and Open3D do on load; vertices used by
+    /// no triangle are kept. A mesh whose distinct vertices never coincide comes back equal.
+    pub fn welded(&self) -> TriMesh {
+        let key = |p: &Point3| {
+            // +0.0 and -0.0 are one position.
+            [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+        };
+        let mut first: HashMap<_, u32> = HashMap::with_capacity(self.vertices.len());
+        let mut vertices = Vec::with_capacity(self.vertices.len());
+        let remap: Vec<u32> = self
+            .vertices
+            .iter()
+            .map(|p| {
+                *first.entry(key(p)).or_insert_with(|| {
+                    vertices.push(*p);
+                    vertices.len() as u32 - 1
+                })
+            })
+            .collect();
+        TriMesh {
+            vertices,
+            triangles: self
+                .triangles
+                .iter()
+                .map(|t| t.map(|v| remap[v as usize]))
+                .collect(),
+        }
+    }
+
     /// Number of connected pieces (triangles joined through shared vertices).
     pub fn connected_components(&self) -> usize {
         let mut parent: Vec<u32> = (0..self.vertices.len() as u32).collect();

@@ -4,6 +4,7 @@
 //! interrupted run resumes where it stopped.
 
 mod dataset;
+mod guard;
 mod report;
 
 use std::path::{Path, PathBuf};
@@ -27,6 +28,7 @@ use serde::{Deserialize, Serialize};
 pub use dataset::{BenchShape, GroundTruth, Layout, load_shapes};
 pub use report::{Cell, Row, Summary, grid_picture, summarize};
 
+use crate::bench::guard::{catch_panic, into_inner, lock};
 use crate::latent::LatentModel;
 use crate::reconstruct::{MIN_POINTS, reconstruct};
 use crate::settings::{Overrides, SamplerKind, ScanMode, paper_config};
@@ -283,7 +285,8 @@ pub fn run_case(
         input_points: cloud.len(),
         error: None,
     };
-    let mesh = match method {
+    let what = format!("{} on {}", method.name(), shape.id);
+    let mesh = catch_panic(&what, || match method {
         Method::Sphere => sphere(cloud, cfg.resolution),
         Method::Sampler(kind) => {
             // DPS's 500 steps are its noise schedule rather than a budget: keep them.
@@ -299,7 +302,7 @@ pub fn run_case(
                 Ok(r.mesh)
             })
         }
-    };
+    });
     result.seconds = started.elapsed().as_secs_f64();
     let mesh = match mesh {
         Ok(m) => m,
@@ -354,7 +357,7 @@ pub fn run_bench(
     let work = || {
         loop {
             let i = next.fetch_add(1, Ordering::SeqCst);
-            if i >= shapes.len() || failure.lock().expect("lock").is_some() {
+            if i >= shapes.len() || lock(&failure).is_some() {
                 return;
             }
             let shape = &shapes[i];
@@ -400,12 +403,12 @@ pub fn run_bench(
                     };
                     let d = done.fetch_add(1, Ordering::SeqCst) + 1;
                     on_case(d, total, &result);
-                    results.lock().expect("lock").push(result);
+                    lock(&results).push(result);
                 }
                 Ok(())
             })();
             if let Err(e) = outcome {
-                *failure.lock().expect("lock") = Some(e);
+                *lock(&failure) = Some(e);
                 return;
             }
         }
@@ -415,10 +418,10 @@ pub fn run_bench(
             s.spawn(work);
         }
     });
-    if let Some(e) = failure.into_inner().expect("lock") {
+    if let Some(e) = into_inner(failure) {
         return Err(e);
     }
-    let mut results = results.into_inner().expect("lock");
+    let mut results = into_inner(results);
     results.sort_by(|a, b| (&a.category, &a.id, &a.method).cmp(&(&b.category, &b.id, &b.method)));
     Ok(results)
 }

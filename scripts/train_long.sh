@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# The long VAE run (MODELS.md, "The long run"): one training run that spans many sittings.
+#
+#   scripts/train_long.sh data    synthesise and prepare the training shapes and the test set
+#   scripts/train_long.sh train   prepare the data, restore the run from training/vae/ when this
+#                                 machine has no run of its own, and train (resuming where it
+#                                 stopped), measuring the held-out encoder every EVAL_MINUTES
+#   scripts/train_long.sh eval    measure the current checkpoint once on the held-out shapes
+#   scripts/train_long.sh save    copy the latest checkpoint (weights, optimiser state, step),
+#                                 the configs and the logs into training/vae/, to be committed
+#
+# Run from the repository root after `cargo build --release -p ggl-cli`; the training itself is
+# meant for `nohup scripts/train_long.sh train > runs/long/train.log 2>&1 &`. Killing it at any
+# moment loses at most CHECKPOINT seconds of training (the config's `checkpoint_seconds`), and
+# the resumed run makes the same steps as one that was never stopped.
+#
+# The held-out measurement is `ggl bench --samplers encoder` on the 20 test shapes of
+# BENCHMARKS.md, from clean input and from sparse scans, meshed at 256^3; each line of
+# training/vae/heldout.csv is one measurement: step, training hours, CD x100 and CA of each.
+# EVAL_MINUTES=0 trains without measuring.
+set -euo pipefail
+GGL=${GGL:-target/release/ggl}
+WORK=${WORK:-runs/long}
+CONFIG=${CONFIG:-configs/long-vae.json}
+SAVED=${SAVED:-training/vae}
+SHAPES=${SHAPES:-250}
+NEAR_STD=${NEAR_STD:-0.06}
+EVAL_MINUTES=${EVAL_MINUTES:-30}
+RUN="$WORK/vae"
+
+data() {
+  [ -f "$WORK/synth/index.json" ] ||
+    "$GGL" data synth --category all --count "$SHAPES" --seed 0 --split train --out "$WORK/synth"
+  for c in chair table airplane car; do
+    [ "$(ls "$WORK/prepared/$c"/*.npz 2>/dev/null | wc -l)" = "$SHAPES" ] ||
+      "$GGL" data prepare --meshes "$WORK/synth/$c" --out "$WORK/prepared/$c" \
+        --surface 16384 --volume 16384 --near 16384 --near-std "$NEAR_STD"
+  done
+  [ -f "$WORK/test/index.json" ] ||
+    "$GGL" data synth --category all --count 10 --seed 0 --split test --out "$WORK/test"
+}
+
+# Copy the checkpoint folder of run $1 into $2, retrying if a checkpoint swap happens meanwhile.
+copy_checkpoint() {
+  for _ in 1 2 3 4 5; do
+    rm -rf "$2" && mkdir -p "$2"
+    if cp "$1"/checkpoint/{model.bpk,optimizer.bpk,state.json} "$2"/ 2>/dev/null &&
+      cmp -s "$1/checkpoint/state.json" "$2/state.json"; then
+      return 0
+    fi
+    sleep 2
+  done
+  echo "cannot copy a whole checkpoint out of $1" >&2
+  return 1
+}
+
+step_of() { sed -n 's/.*"step": *\([0-9]*\).*/\1/p' "$1"; }
+seconds_of() { sed -n 's/.*"seconds": *\([0-9.e+-]*\).*/\1/p' "$1"; }
+
+evaluate() {
+  [ -f "$RUN/checkpoint/state.json" ] || { echo "no checkpoint in $RUN yet" >&2; return 1; }
+  local snap="$WORK/eval/model"
+  rm -rf "$WORK/eval" && mkdir -p "$snap/vae"
+  copy_checkpoint "$RUN" "$WORK/eval/checkpoint"
+  cp "$RUN"/{config.json,train.json} "$snap/vae/"
+  cp "$WORK/eval/checkpoint/model.bpk" "$snap/vae/model.bpk"
+  local step hours row
+  step=$(step_of "$WORK/eval/checkpoint/state.json")
+  hours=$(awk -v s="$(seconds_of "$WORK/eval/checkpoint/state.json")" 'BEGIN { printf "%.3f", s / 3600 }')
+  if grep -q "^$step," "$RUN/heldout.csv" 2>/dev/null; then
+    echo "step $step is already measured"
+    return 0
+  fi
+  row="$step,$hours"
+  for mode in clean sparse; do
+    "$GGL" bench --data "$WORK/test" --mode $mode --samplers encoder --per-category 5 \
+      --resolution 256 --model "$snap" --out "$WORK/eval/bench-$mode" >"$WORK/eval/bench-$mode.log"
+    row="$row,$(grep '^| encoder' "$WORK/eval/bench-$mode/$mode/table.md" | tail -1 |
+      awk -F'|' '{ gsub(/ /, ""); printf "%s,%s", $3, $4 }')"
+  done
+  [ -f "$RUN/heldout.csv" ] || echo "step,hours,clean_cd,clean_ca,sparse_cd,sparse_ca" >"$RUN/heldout.csv"
+  echo "$row" >>"$RUN/heldout.csv"
+  echo "held-out at step $step ($hours h): $row"
+}
+
+save() {
+  [ -f "$RUN/checkpoint/state.json" ] || { echo "no checkpoint in $RUN" >&2; return 1; }
+  local tmp="$SAVED.tmp"
+  rm -rf "$tmp" && mkdir -p "$tmp"
+  copy_checkpoint "$RUN" "$tmp/checkpoint"
+  cp "$RUN"/{config.json,train.json,loss.csv} "$tmp/"
+  [ -f "$RUN/loss.png" ] && cp "$RUN/loss.png" "$tmp/"
+  [ -f "$RUN/heldout.csv" ] && cp "$RUN/heldout.csv" "$tmp/"
+  rm -rf "$SAVED" && mv "$tmp" "$SAVED"
+  echo "saved step $(step_of "$SAVED/checkpoint/state.json") into $SAVED"
+}
+
+train() {
+  data
+  if [ ! -f "$RUN/checkpoint/state.json" ] && [ -f "$SAVED/checkpoint/state.json" ]; then
+    mkdir -p "$RUN"
+    cp -r "$SAVED"/. "$RUN"/
+    echo "restored step $(step_of "$RUN/checkpoint/state.json") from $SAVED"
+  fi
+  local resume=()
+  [ -f "$RUN/checkpoint/state.json" ] && resume=(--resume)
+  "$GGL" train vae --data "$WORK/prepared" --out "$RUN" --config "$CONFIG" "${resume[@]}" &
+  trainer=$!
+  trap 'kill $trainer 2>/dev/null || true' EXIT
+  if [ "$EVAL_MINUTES" = 0 ]; then
+    wait $trainer
+    return
+  fi
+  while kill -0 $trainer 2>/dev/null; do
+    for _ in $(seq $((EVAL_MINUTES * 6))); do
+      kill -0 $trainer 2>/dev/null || break
+      sleep 10
+    done
+    evaluate || true
+  done
+  wait $trainer
+}
+
+case "${1:-}" in
+  data) data ;;
+  train) train ;;
+  eval) evaluate ;;
+  save) save ;;
+  *) sed -n 2,19p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+esac
