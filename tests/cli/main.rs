@@ -1,5 +1,6 @@
 //! The real `ggl` binary, run in temporary folders.
 
+mod data_import;
 mod data_prepare;
 mod data_synth;
 mod default_model;

@@ -155,6 +155,9 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
     assert!(out.status.success(), "{stderr}");
     assert!(stdout.contains("s/step"), "{stdout}");
     let mesh = read_mesh(&out_mesh).unwrap();
+    // Watertight and manifold once welded by position, as mesh tools load it.
+    let report = mesh.welded().edge_report();
+    assert!(report.is_closed(), "{report:?}");
     let cx = mesh.vertices.iter().map(|v| v.x).sum::<f32>() / mesh.vertices.len() as f32;
     assert!(
         (cx - 5.0).abs() < 1.5,

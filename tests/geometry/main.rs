@@ -1,5 +1,6 @@
 //! ggl-core against analytic answers.
 
+mod fuzz;
 mod io;
 mod marching_cubes;
 mod metrics;

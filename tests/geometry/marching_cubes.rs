@@ -136,15 +136,6 @@ fn hierarchical_matches_dense_with_far_fewer_points() {
 }
 
 #[test]
-fn surface_leaving_the_grid_is_cut_open_not_broken() {
-    // A sphere larger than the box: its parts inside the grid are open at the border, and
-    // every interior edge is still shared by two triangles.
-    let (mesh, _) = extract_dense(&GridSpec::cube(24), &sphere_sdf(1.2)).unwrap();
-    let r = mesh.edge_report();
-    assert!(r.boundary > 0 && r.non_manifold == 0);
-}
-
-#[test]
 fn bad_oracle_values_are_errors() {
     let nan = |p: &[Point3]| -> Vec<Real> { p.iter().map(|_| f32::NAN).collect() };
     let err = extract_dense(&GridSpec::cube(8), &nan).unwrap_err();
@@ -218,5 +209,26 @@ fn fields_that_are_zero_on_grid_points_stay_watertight_when_welded() {
             _ => 1.0,
         });
         assert_watertight_when_welded(&mesh, &format!("random values, round {round}"));
+    }
+}
+
+#[test]
+fn a_surface_that_leaves_the_box_is_capped_on_its_faces() {
+    // A sphere larger than the box and a slab through it: both are inside at the box's faces.
+    let big = |p: &Point3| p.coords.norm() - 1.3;
+    let slab = |p: &Point3| p.y.abs() - 0.3;
+    for (name, f) in [
+        ("sphere", &big as &(dyn Fn(&Point3) -> Real + Sync)),
+        ("slab", &slab),
+    ] {
+        let oracle = |p: &[Point3]| -> Vec<Real> { p.iter().map(f).collect() };
+        let (dense, _) = extract_dense(&GridSpec::cube(32), &oracle).unwrap();
+        assert_watertight_when_welded(&dense, &format!("{name}, dense"));
+        let (hier, _) =
+            extract_hierarchical(&GridSpec::cube(64), &oracle, &HierarchicalConfig::default())
+                .unwrap();
+        assert_watertight_when_welded(&hier, &format!("{name}, hierarchical"));
+        // The cap lies on the box: some vertices are on its faces.
+        assert!(hier.vertices.iter().any(|v| v.x.abs() > 0.999), "{name}");
     }
 }

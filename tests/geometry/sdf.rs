@@ -206,3 +206,168 @@ fn triangles_of_geometrically_growing_size_are_all_found() {
         );
     }
 }
+
+/// A box of half-sizes `half` centred at `center`, optionally with every triangle reversed.
+fn moved_box(half: Vector3, center: Vector3, inverted: bool) -> ggl_core::TriMesh {
+    let mut m = box_mesh(half);
+    for v in &mut m.vertices {
+        *v += center;
+    }
+    if inverted {
+        for t in &mut m.triangles {
+            t.swap(1, 2);
+        }
+    }
+    m
+}
+
+/// The parts of a mesh made of separate pieces, joined into one mesh.
+fn joined(parts: &[ggl_core::TriMesh]) -> ggl_core::TriMesh {
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for p in parts {
+        let base = vertices.len() as u32;
+        vertices.extend(&p.vertices);
+        triangles.extend(p.triangles.iter().map(|t| t.map(|v| v + base)));
+    }
+    ggl_core::TriMesh::new(vertices, triangles).unwrap()
+}
+
+/// Points of `points` farther than 1e-3 from the surface whose sign disagrees with `inside`.
+fn wrong_signs(
+    sdf: &MeshSdf,
+    points: &[Point3],
+    inside: &dyn Fn(&Point3) -> Option<bool>,
+) -> usize {
+    points
+        .iter()
+        .filter(|p| sdf.distance(p) > 1e-3)
+        .filter(|p| inside(p).is_some_and(|t| (sdf.signed_distance(p) < 0.0) != t))
+        .count()
+}
+
+fn in_box(p: &Point3, half: Vector3, center: Vector3) -> bool {
+    let d = p.coords - center;
+    d.x.abs() < half.x && d.y.abs() < half.y && d.z.abs() < half.z
+}
+
+#[test]
+fn overlapping_closed_parts_are_inside_where_either_is() {
+    // Two closed boxes that pass through each other, as furniture parts do: every edge has two
+    // triangles, but the surface of each part runs inside the other.
+    let (ha, ca) = (Vector3::new(0.5, 0.2, 0.3), Vector3::new(-0.1, 0.0, 0.0));
+    let (hb, cb) = (Vector3::new(0.15, 0.6, 0.15), Vector3::new(0.2, 0.1, 0.0));
+    let mesh = joined(&[moved_box(ha, ca, false), moved_box(hb, cb, false)]);
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    assert!(sdf.is_closed() && !sdf.is_clean_closed());
+    assert_eq!(sdf.effective_sign_mode(), SignMode::WindingNumber);
+    let pts = random_points(20_000, 1.0, 7);
+    let union = |p: &Point3| Some(in_box(p, ha, ca) || in_box(p, hb, cb));
+    assert_eq!(wrong_signs(&sdf, &pts, &union), 0);
+    // Pseudo-normals, the old default for closed meshes, call the inner walls' sides outside.
+    let pseudo = sdf.clone().with_sign_mode(SignMode::PseudoNormal);
+    assert!(wrong_signs(&pseudo, &pts, &union) > 100);
+}
+
+#[test]
+fn an_inverted_part_is_still_inside() {
+    // The second box's triangles face inwards: its winding number is -1.
+    let (ha, ca) = (Vector3::new(0.3, 0.3, 0.3), Vector3::new(-0.45, 0.0, 0.0));
+    let (hb, cb) = (Vector3::new(0.25, 0.4, 0.2), Vector3::new(0.45, 0.0, 0.0));
+    let mesh = joined(&[moved_box(ha, ca, false), moved_box(hb, cb, true)]);
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    assert_eq!(sdf.effective_sign_mode(), SignMode::WindingNumber);
+    let w = sdf.exact_winding_number(&Point3::from(cb));
+    assert!(
+        (w + 1.0).abs() < 1e-9,
+        "winding number in the inverted part: {w}"
+    );
+    let pts = random_points(20_000, 1.0, 8);
+    let union = |p: &Point3| Some(in_box(p, ha, ca) || in_box(p, hb, cb));
+    assert_eq!(wrong_signs(&sdf, &pts, &union), 0);
+    // One inverted box alone is clean in every other way: still not taken for a clean surface.
+    let alone = MeshSdf::new(&moved_box(hb, cb, true)).unwrap();
+    assert!(alone.is_closed() && !alone.is_clean_closed());
+    assert_eq!(wrong_signs(&alone, &pts, &|p| Some(in_box(p, hb, cb))), 0);
+}
+
+#[test]
+fn an_open_box_is_inside_away_from_its_opening() {
+    let half = Vector3::new(0.5, 0.4, 0.3);
+    let mut mesh = box_mesh(half);
+    // Drop the +x face (quad [1, 3, 7, 5]: the second pair of triangles).
+    mesh.triangles.drain(2..4);
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    assert!(!sdf.is_closed());
+    let pts = random_points(20_000, 1.0, 9);
+    // Inside and well away from the opening, or outside and well away from it.
+    let truth = |p: &Point3| {
+        let near_opening = p.x > 0.1 && p.y.abs() < 0.6 && p.z.abs() < 0.5;
+        (!near_opening).then(|| in_box(p, half, Vector3::zeros()))
+    };
+    assert_eq!(wrong_signs(&sdf, &pts, &truth), 0);
+}
+
+#[test]
+fn a_duplicated_face_counts_once() {
+    let half = Vector3::new(0.5, 0.4, 0.3);
+    let mut mesh = box_mesh(half);
+    let extra = mesh.triangles[..2].to_vec();
+    mesh.triangles.extend(extra);
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    assert!(!sdf.is_closed());
+    assert_eq!(sdf.effective_sign_mode(), SignMode::WindingNumber);
+    // Just outside the duplicated face (-x), the winding number is that of the plain box.
+    let w = sdf.exact_winding_number(&Point3::new(-0.5 - 1e-3, 0.0, 0.0));
+    assert!(
+        w.abs() < 1e-6,
+        "winding number outside the duplicated face: {w}"
+    );
+    let pts = random_points(20_000, 1.0, 10);
+    assert_eq!(
+        wrong_signs(&sdf, &pts, &|p| Some(in_box(p, half, Vector3::zeros()))),
+        0
+    );
+}
+
+#[test]
+fn the_exact_winding_number_agrees_with_the_fast_one() {
+    let mesh = torus_mesh(0.5, 0.2, 48);
+    let sdf = MeshSdf::new(&mesh).unwrap();
+    // The far-field dipoles of the fast sum are first-order: up to about 0.05 off, far from
+    // the 1/2 that decides the sign.
+    for p in random_points(500, 1.0, 11) {
+        let (fast, exact) = (sdf.winding_number(&p) as f64, sdf.exact_winding_number(&p));
+        assert!((fast - exact).abs() < 0.1, "at {p}: {fast} vs {exact}");
+        assert_eq!(
+            fast.abs() >= 0.5,
+            exact.abs() >= 0.5,
+            "at {p}: {fast} vs {exact}"
+        );
+    }
+}
+
+#[test]
+fn sign_check_reports_full_agreement_on_overlapping_boxes() {
+    let mesh = joined(&[
+        moved_box(Vector3::new(0.5, 0.2, 0.3), Vector3::zeros(), false),
+        moved_box(
+            Vector3::new(0.15, 0.6, 0.15),
+            Vector3::new(0.2, 0.1, 0.0),
+            false,
+        ),
+    ]);
+    let config = ggl_core::dataset::SignCheckConfig {
+        volume: 2000,
+        near: 2000,
+        ..Default::default()
+    };
+    let check = ggl_core::dataset::check_signs(&mesh, &config).unwrap();
+    assert_eq!(check.default_rule, "winding-number");
+    assert_eq!(check.components, 2);
+    assert!(
+        check.default.volume > 0.999 && check.default.near > 0.995,
+        "{check:?}"
+    );
+    assert!(check.pseudo_normal.volume < 0.99, "{check:?}");
+}

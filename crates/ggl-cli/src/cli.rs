@@ -44,6 +44,53 @@ pub enum DataCommand {
     Prepare(PrepareArgs),
     /// Generate procedural shapes: chairs, tables, airplanes and cars.
     Synth(SynthArgs),
+    /// Import furniture models from unpacked Sweet Home 3D libraries into per-category folders
+    /// of unit-sphere meshes, with names, creators and licences in OUT/index.json.
+    ImportFurniture(ImportFurnitureArgs),
+    /// Check how often the signed distance that `data prepare` computes gets inside and
+    /// outside right, against the exact winding number.
+    Signs(SignsArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ImportFurnitureArgs {
+    /// A folder holding an unpacked library (PluginFurnitureCatalog.properties and the models),
+    /// as COLLECTION=FOLDER; repeat for several libraries.
+    #[arg(long = "library", required = true, value_name = "COLLECTION=FOLDER")]
+    pub libraries: Vec<String>,
+    /// Output folder: OUT/<category>/<collection>-<id>.ply and OUT/index.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Keep only these categories, comma-separated (chair, sofa, bed, table, lamp, bench,
+    /// cabinet); all by default.
+    #[arg(long)]
+    pub categories: Option<String>,
+    /// Largest fraction of near-surface probe points with an ambiguous winding number (an open
+    /// surface) for a model to be kept.
+    #[arg(long, default_value_t = 0.05)]
+    pub max_ambiguous: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct SignsArgs {
+    /// Mesh files (PLY, OBJ) or folders of them (searched one level deep).
+    #[arg(required = true)]
+    pub meshes: Vec<PathBuf>,
+    /// Uniform points per mesh.
+    #[arg(long, default_value_t = 4096)]
+    pub volume: usize,
+    /// Near-surface points per mesh.
+    #[arg(long, default_value_t = 4096)]
+    pub near: usize,
+    /// Standard deviation of the near-surface offsets (unit-sphere frame).
+    #[arg(long, default_value_t = 0.01)]
+    pub near_std: f32,
+    /// Seed of the points.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Also write every mesh's result as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

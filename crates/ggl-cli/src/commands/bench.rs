@@ -1,7 +1,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use ggl_core::io::write_bytes_atomically;
+use ggl_core::io::{write_bytes_atomically, write_json_atomically};
 use ggl_model::bench::{
     BenchConfig, BenchInput, Method, RunLayout, grid_picture, load_shapes, run_bench, summarize,
 };
@@ -114,10 +114,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "summary": summary,
         "cases": results,
     });
-    write_bytes_atomically(
-        &layout.root().join("bench.json"),
-        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
-    )?;
+    write_json_atomically(&layout.root().join("bench.json"), &doc)?;
     if args.pictures > 0 {
         grid_picture(&layout, &shapes, &cfg, args.pictures)?
             .write_png(&layout.root().join("grid.png"))?;

@@ -1,7 +1,7 @@
 use std::process::ExitCode;
 
 use ggl_core::dataset::{PrepareConfig, list_mesh_files, prepare_directory};
-use ggl_core::io::write_bytes_atomically;
+use ggl_core::io::write_json_atomically;
 use serde_json::json;
 
 use crate::cli::PrepareArgs;
@@ -58,10 +58,7 @@ pub fn run(args: &PrepareArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let manifest = json!({ "config": config, "samples": done, "failed": failed });
-    write_bytes_atomically(
-        &args.out.join("manifest.json"),
-        (serde_json::to_string_pretty(&manifest)? + "\n").as_bytes(),
-    )?;
+    write_json_atomically(&args.out.join("manifest.json"), &manifest)?;
     println!(
         "prepared {} of {} meshes into {}",
         done.len(),

@@ -3,7 +3,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use ggl_core::io::{write_bytes_atomically, write_mesh};
+use ggl_core::io::{write_json_atomically, write_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -90,8 +90,7 @@ pub fn run(args: &SynthArgs) -> anyhow::Result<ExitCode> {
         index.insert(e["id"].as_str().unwrap_or_default().to_string(), e);
     }
     let all: Vec<&Value> = index.values().collect();
-    let text = serde_json::to_string_pretty(&json!({ "shapes": all }))? + "\n";
-    write_bytes_atomically(&index_path, text.as_bytes())?;
+    write_json_atomically(&index_path, &json!({ "shapes": all }))?;
     let secs = started.elapsed().as_secs_f64();
     println!(
         "wrote {} shapes to {} in {:.1} s ({:.2} s per shape); index.json lists {}",

@@ -1,7 +1,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use ggl_core::io::{Shape, write_bytes_atomically, write_mesh, write_point_cloud};
+use ggl_core::io::{Shape, write_json_atomically, write_mesh, write_point_cloud};
 use ggl_core::metrics::{MetricsConfig, evaluate_shapes};
 use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
 use ggl_core::rng::derive_seed;
@@ -122,10 +122,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         "timings": { "synth_s": synth_s, "stages": r.timings, "total_s": total },
         "loss_trace": r.trace,
     });
-    write_bytes_atomically(
-        &o("report.json"),
-        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
-    )?;
+    write_json_atomically(&o("report.json"), &report)?;
     println!(
         "CD x100 {:.3}  CA {} deg  F@0.02 {:.3}",
         m.cd_x100,

@@ -1,7 +1,7 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use ggl_core::io::{read_shape, write_bytes_atomically};
+use ggl_core::io::{read_shape, write_json_atomically};
 use ggl_core::metrics::{MetricsConfig, chamfer, sample_for_metrics};
 use ggl_core::rng::derive_seed;
 use serde_json::json;
@@ -51,8 +51,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
             "pred": args.pred,
             "gt": args.gt,
         });
-        let text = serde_json::to_string_pretty(&report)? + "\n";
-        write_bytes_atomically(path, text.as_bytes())?;
+        write_json_atomically(path, &report)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,7 +1,9 @@
 //! One module per subcommand.
 
 mod bench;
+mod data_import;
 mod data_prepare;
+mod data_signs;
 mod data_synth;
 mod demo;
 mod eval;
@@ -23,6 +25,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Eval(args) => eval::run(&args),
         Command::Data(DataCommand::Prepare(args)) => data_prepare::run(&args),
         Command::Data(DataCommand::Synth(args)) => data_synth::run(&args),
+        Command::Data(DataCommand::ImportFurniture(args)) => data_import::run(&args),
+        Command::Data(DataCommand::Signs(args)) => data_signs::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Reconstruct(args) => reconstruct::run(&args),
         Command::Sample(args) => sample::run(&args),

@@ -3,7 +3,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use ggl_core::io::{
-    read_point_cloud, write_bytes_atomically, write_mesh, write_mesh_ply_with_quality,
+    read_point_cloud, write_json_atomically, write_mesh, write_mesh_ply_with_quality,
 };
 use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
 use ggl_model::default_model;
@@ -157,10 +157,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
             "samples": samples,
             "total_seconds": total,
         });
-        write_bytes_atomically(
-            path,
-            (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
-        )?;
+        write_json_atomically(path, &report)?;
     }
     let r = &results[0];
     println!(

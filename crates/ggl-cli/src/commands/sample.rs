@@ -1,7 +1,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use ggl_core::io::{write_bytes_atomically, write_mesh};
+use ggl_core::io::{write_json_atomically, write_mesh};
 use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
 use ggl_core::sampler::PriorSamplingConfig;
 use ggl_model::generate::{GenerateConfig, generate};
@@ -91,10 +91,7 @@ pub fn run(args: &SampleArgs) -> anyhow::Result<ExitCode> {
         "shapes": report,
         "total_seconds": started.elapsed().as_secs_f64(),
     });
-    write_bytes_atomically(
-        &args.out.join("report.json"),
-        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
-    )?;
+    write_json_atomically(&args.out.join("report.json"), &doc)?;
     println!(
         "wrote {ok} of {} shapes, grid.png and report.json to {} in {:.1} s",
         args.count,

@@ -1,6 +1,6 @@
 use std::process::ExitCode;
 
-use ggl_core::io::{read_mesh, write_bytes_atomically, write_point_cloud};
+use ggl_core::io::{read_mesh, write_json_atomically, write_point_cloud};
 use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
 
 use crate::cli::ScanArgs;
@@ -30,7 +30,7 @@ pub fn run(args: &ScanArgs) -> anyhow::Result<ExitCode> {
         let mut v = serde_json::to_value(&record)?;
         v["input"] = serde_json::json!(args.input);
         v["output"] = serde_json::json!(args.out);
-        write_bytes_atomically(path, (serde_json::to_string_pretty(&v)? + "\n").as_bytes())?;
+        write_json_atomically(path, &v)?;
     }
     println!(
         "{} scan of {}: {} points from {} viewpoints{}",

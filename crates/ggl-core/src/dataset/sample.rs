@@ -1,7 +1,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::io::{NpzArray, read_npz_array, write_npz};
+use crate::io::{Npz, NpzArray, write_npz};
 use crate::math::{Point3, Real, Vector3};
 use crate::shape::Normalization;
 
@@ -28,8 +28,14 @@ fn flatten3<T: std::ops::Index<usize, Output = Real>>(v: &[T]) -> Vec<Real> {
     v.iter().flat_map(|p| [p[0], p[1], p[2]]).collect()
 }
 
-fn rows3(path: &Path, name: &str) -> Result<Vec<[Real; 3]>> {
-    let (shape, data) = read_npz_array(path, name)?;
+/// The array `name` of `npz`, which must be there.
+fn array(npz: &mut Npz, path: &Path, name: &str) -> Result<(Vec<u64>, Vec<Real>)> {
+    npz.array(name)?
+        .ok_or_else(|| Error::format(path, format!("archive has no '{name}' array")))
+}
+
+fn rows3(npz: &mut Npz, path: &Path, name: &str) -> Result<Vec<[Real; 3]>> {
+    let (shape, data) = array(npz, path, name)?;
     if shape.len() != 2 || shape[1] != 3 {
         return Err(Error::format(
             path,
@@ -121,25 +127,30 @@ impl TrainingSample {
 
     /// Read what [`TrainingSample::write_npz`] wrote.
     pub fn read_npz(path: &Path) -> Result<Self> {
-        let pts = |name| -> Result<Vec<Point3>> {
-            Ok(rows3(path, name)?.into_iter().map(Point3::from).collect())
+        let mut npz = Npz::open(path)?;
+        let npz = &mut npz;
+        let pts = |npz: &mut Npz, name| -> Result<Vec<Point3>> {
+            Ok(rows3(npz, path, name)?
+                .into_iter()
+                .map(Point3::from)
+                .collect())
         };
-        let (_, volume_sdf) = read_npz_array(path, "volume_sdf")?;
-        let (_, near_sdf) = read_npz_array(path, "near_sdf")?;
-        let (_, c) = read_npz_array(path, "center")?;
-        let (_, s) = read_npz_array(path, "scale")?;
+        let (_, volume_sdf) = array(npz, path, "volume_sdf")?;
+        let (_, near_sdf) = array(npz, path, "near_sdf")?;
+        let (_, c) = array(npz, path, "center")?;
+        let (_, s) = array(npz, path, "scale")?;
         if c.len() != 3 || s.len() != 1 {
             return Err(Error::format(path, "center must have 3 values and scale 1"));
         }
         let sample = TrainingSample {
-            surface_points: pts("surface_points")?,
-            surface_normals: rows3(path, "surface_normals")?
+            surface_points: pts(npz, "surface_points")?,
+            surface_normals: rows3(npz, path, "surface_normals")?
                 .into_iter()
                 .map(Vector3::from)
                 .collect(),
-            volume_points: pts("volume_points")?,
+            volume_points: pts(npz, "volume_points")?,
             volume_sdf,
-            near_points: pts("near_points")?,
+            near_points: pts(npz, "near_points")?,
             near_sdf,
             normalization: Normalization {
                 center: Vector3::new(c[0], c[1], c[2]),

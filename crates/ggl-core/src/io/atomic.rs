@@ -44,3 +44,10 @@ where
 pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomically(path, |w| w.write_all(bytes))
 }
+
+/// Write `value` to `path` as pretty-printed JSON with a final newline, atomically.
+pub fn write_json_atomically<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| Error::format(path, format!("cannot write as JSON: {e}")))?;
+    write_bytes_atomically(path, (text + "\n").as_bytes())
+}

@@ -12,8 +12,8 @@ mod xyz;
 
 use std::path::Path;
 
-pub use atomic::{write_atomically, write_bytes_atomically};
-pub use npy::{NpzArray, read_npz_array, write_npz, write_point_cloud_npy};
+pub use atomic::{write_atomically, write_bytes_atomically, write_json_atomically};
+pub use npy::{Npz, NpzArray, read_npz_array, write_npz, write_point_cloud_npy};
 pub use obj::write_mesh_obj;
 pub use ply::{PlyEncoding, write_mesh_ply, write_mesh_ply_with_quality, write_point_cloud_ply};
 pub use xyz::write_point_cloud_xyz;
@@ -68,11 +68,26 @@ fn triangulate(polygons: &[Vec<i64>], n_vertices: usize) -> Result<Vec<[u32; 3]>
     Ok(tris)
 }
 
+/// The bytes of the file at `path`.
+fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| Error::io(path, e))
+}
+
 /// Read a file as a mesh if it has faces, else as a point cloud.
 pub fn read_shape(path: &Path) -> Result<Shape> {
+    if !matches!(extension(path).as_str(), "ply" | "obj") {
+        return read_point_cloud(path).map(Shape::Points);
+    }
+    read_shape_bytes(path, &read_bytes(path)?)
+}
+
+/// [`read_shape`] on the content of a file held in memory: `name`'s extension says the format
+/// and errors name it.
+pub fn read_shape_bytes(name: &Path, bytes: &[u8]) -> Result<Shape> {
+    let path = name;
     match extension(path).as_str() {
         "ply" => {
-            let c = ply::read_ply(path)?;
+            let c = ply::read_ply(path, bytes)?;
             if c.has_face_element && !c.faces.is_empty() {
                 let tris = triangulate(&c.faces, c.points.len()).map_err(|e| e.in_file(path))?;
                 TriMesh::new(c.points, tris)
@@ -83,7 +98,7 @@ pub fn read_shape(path: &Path) -> Result<Shape> {
             }
         }
         "obj" => {
-            let (points, normals, faces) = obj::read_obj(path)?;
+            let (points, normals, faces) = obj::read_obj(path, bytes)?;
             if faces.is_empty() {
                 cloud(path, points, normals).map(Shape::Points)
             } else {
@@ -94,7 +109,7 @@ pub fn read_shape(path: &Path) -> Result<Shape> {
                     .map_err(|e| e.in_file(path))
             }
         }
-        _ => read_point_cloud(path).map(Shape::Points),
+        _ => read_point_cloud_bytes(path, bytes).map(Shape::Points),
     }
 }
 
@@ -125,18 +140,34 @@ fn cloud(path: &Path, points: Vec<Point3>, normals: Option<Vec<Vector3>>) -> Res
 /// Read a point cloud: PLY (vertices, with normals when present), OBJ (vertices), XYZ text,
 /// NPY (N×3 or N×6, f32 or f64) or NPZ (`points` and optional `normals`).
 pub fn read_point_cloud(path: &Path) -> Result<PointCloud> {
+    if !matches!(
+        extension(path).as_str(),
+        "ply" | "obj" | "xyz" | "txt" | "pts" | "npy" | "npz"
+    ) {
+        return Err(Error::UnsupportedFormat {
+            path: path.into(),
+            expected: CLOUD_TYPES,
+        });
+    }
+    read_point_cloud_bytes(path, &read_bytes(path)?)
+}
+
+/// [`read_point_cloud`] on the content of a file held in memory: `name`'s extension says the
+/// format and errors name it.
+pub fn read_point_cloud_bytes(name: &Path, bytes: &[u8]) -> Result<PointCloud> {
+    let path = name;
     let (points, normals) = match extension(path).as_str() {
         "ply" => {
-            let c = ply::read_ply(path)?;
+            let c = ply::read_ply(path, bytes)?;
             (c.points, c.normals)
         }
         "obj" => {
-            let (p, n, _) = obj::read_obj(path)?;
+            let (p, n, _) = obj::read_obj(path, bytes)?;
             (p, n)
         }
-        "xyz" | "txt" | "pts" => xyz::read_xyz(path)?,
-        "npy" => npy::read_npy_cloud(path)?,
-        "npz" => npy::read_npz_cloud(path)?,
+        "xyz" | "txt" | "pts" => xyz::read_xyz(path, bytes)?,
+        "npy" => npy::read_npy_cloud(path, bytes)?,
+        "npz" => npy::read_npz_cloud(path, bytes)?,
         _ => {
             return Err(Error::UnsupportedFormat {
                 path: path.into(),

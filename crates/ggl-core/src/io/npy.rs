@@ -1,11 +1,11 @@
 //! NumPy files: `.npy` point clouds (N×3, or N×6 with normals; f32 or f64) and `.npz`
 //! archives of named f32 arrays.
 
-use std::io::{Read, Seek};
-use std::path::Path;
+use std::io::{Cursor, Read};
+use std::path::{Path, PathBuf};
 
 use npyz::WriterBuilder;
-use npyz::npz::{NpzArchive, NpzWriter};
+use npyz::npz::NpzWriter;
 use npyz::{DType, NpyFile, TypeChar};
 
 use crate::error::{Error, Result};
@@ -63,14 +63,59 @@ fn rows_of_three(path: &Path, what: &str, shape: &[u64], data: &[Real]) -> Resul
     Ok(data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
 }
 
-pub(crate) fn read_npy_cloud(path: &Path) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+/// The `.npy` header-length field says how many header bytes follow; npyz allocates that many
+/// before reading them, so check the claim against the bytes that are really there.
+fn check_npy_prefix(path: &Path, what: &str, bytes: &[u8]) -> Result<()> {
+    const MAGIC: &[u8] = b"\x93NUMPY";
+    if bytes.len() < 10 || &bytes[..6] != MAGIC {
+        return Err(Error::format(
+            path,
+            format!("{what}: not a valid .npy array (no \\x93NUMPY magic)"),
+        ));
+    }
+    let (prefix, header) = match bytes[6] {
+        1 => (10, u16::from_le_bytes([bytes[8], bytes[9]]) as usize),
+        2 | 3 if bytes.len() >= 12 => (
+            12,
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+        ),
+        v => {
+            return Err(Error::format(
+                path,
+                format!("{what}: not a valid .npy array (unsupported version {v})"),
+            ));
+        }
+    };
+    if header > bytes.len() - prefix {
+        return Err(Error::format(
+            path,
+            format!(
+                "{what}: not a valid .npy array: the header claims {header} bytes but only {} \
+                 follow (truncated?)",
+                bytes.len() - prefix
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Parse one `.npy` array held in `bytes` as f32, with its shape.
+fn npy_array(path: &Path, what: &str, bytes: &[u8]) -> Result<(Vec<u64>, Vec<Real>)> {
+    check_npy_prefix(path, what, bytes)?;
+    let npy = NpyFile::new(bytes)
+        .map_err(|e| Error::format(path, format!("{what}: not a valid .npy array: {e}")))?;
+    read_float_array(path, what, npy)
+}
+
+/// Parse a `.npy` point cloud held in `bytes` (`path` names it in errors).
+pub(crate) fn read_npy_cloud(
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
     if bytes.is_empty() {
         return Err(Error::format(path, "file is empty"));
     }
-    let npy = NpyFile::new(&bytes[..])
-        .map_err(|e| Error::format(path, format!("not a valid .npy file: {e}")))?;
-    let (shape, data) = read_float_array(path, "array", npy)?;
+    let (shape, data) = npy_array(path, "array", bytes)?;
     if shape.len() != 2 || (shape[1] != 3 && shape[1] != 6) {
         return Err(Error::format(
             path,
@@ -90,53 +135,100 @@ pub(crate) fn read_npy_cloud(path: &Path) -> Result<(Vec<Point3>, Option<Vec<Vec
     Ok((points, normals))
 }
 
-/// Read `points` and (when present) `normals` from an `.npz` archive.
-pub(crate) fn read_npz_cloud(path: &Path) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
-    let mut npz = open_npz(path)?;
-    let points =
-        read_npz_rows(path, &mut npz, &["points", "surface_points"])?.ok_or_else(|| {
-            Error::format(path, "archive has no 'points' (or 'surface_points') array")
-        })?;
-    let normals = read_npz_rows(path, &mut npz, &["normals", "surface_normals"])?;
+/// Parse `points` and (when present) `normals` from an `.npz` archive held in `bytes`.
+pub(crate) fn read_npz_cloud(
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
+    let mut npz = Npz::from_bytes(path, bytes.to_vec())?;
+    let rows = |npz: &mut Npz, names: &[&str]| -> Result<Option<Vec<[Real; 3]>>> {
+        for name in names {
+            if let Some((shape, data)) = npz.array(name)? {
+                return rows_of_three(path, name, &shape, &data).map(Some);
+            }
+        }
+        Ok(None)
+    };
+    let points = rows(&mut npz, &["points", "surface_points"])?.ok_or_else(|| {
+        Error::format(path, "archive has no 'points' (or 'surface_points') array")
+    })?;
+    let normals = rows(&mut npz, &["normals", "surface_normals"])?;
     Ok((
         points.into_iter().map(Point3::from).collect(),
         normals.map(|n| n.into_iter().map(Vector3::from).collect()),
     ))
 }
 
-fn open_npz(path: &Path) -> Result<NpzArchive<std::io::BufReader<std::fs::File>>> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.len() == 0 {
-        return Err(Error::format(path, "file is empty"));
-    }
-    NpzArchive::open(path).map_err(|e| Error::format(path, format!("not a valid .npz file: {e}")))
+/// Largest ratio of a zip entry's size to its compressed size that deflate can reach (about
+/// 1032), with room: an entry that claims more is lying.
+const MAX_DEFLATE_RATIO: u64 = 1100;
+
+/// An `.npz` archive held in memory, read one named array at a time.
+pub struct Npz {
+    path: PathBuf,
+    /// The archive's size in bytes.
+    len: u64,
+    zip: zip::ZipArchive<Cursor<Vec<u8>>>,
 }
 
-fn read_npz_rows<R: Read + Seek>(
-    path: &Path,
-    npz: &mut NpzArchive<R>,
-    names: &[&str],
-) -> Result<Option<Vec<[Real; 3]>>> {
-    for name in names {
-        let found = npz
-            .by_name(name)
-            .map_err(|e| Error::format(path, format!("{name}: {e}")))?;
-        if let Some(npy) = found {
-            let (shape, data) = read_float_array(path, name, npy)?;
-            return rows_of_three(path, name, &shape, &data).map(Some);
-        }
+impl Npz {
+    /// Read the archive at `path`.
+    pub fn open(path: &Path) -> Result<Npz> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        Npz::from_bytes(path, bytes)
     }
-    Ok(None)
+
+    /// The archive held in `bytes` (`path` names it in errors).
+    pub fn from_bytes(path: &Path, bytes: Vec<u8>) -> Result<Npz> {
+        if bytes.is_empty() {
+            return Err(Error::format(path, "file is empty"));
+        }
+        let len = bytes.len() as u64;
+        let zip = zip::ZipArchive::new(Cursor::new(bytes))
+            .map_err(|e| Error::format(path, format!("not a valid .npz file: {e}")))?;
+        Ok(Npz {
+            path: path.to_path_buf(),
+            len,
+            zip,
+        })
+    }
+
+    /// The float array called `name` (f32 or f64, read as f32) with its shape, if the archive
+    /// holds one.
+    pub fn array(&mut self, name: &str) -> Result<Option<(Vec<u64>, Vec<Real>)>> {
+        let path = &self.path;
+        let limit = self.len;
+        let mut entry = match self.zip.by_name(&format!("{name}.npy")) {
+            Ok(e) => e,
+            Err(zip::result::ZipError::FileNotFound) => return Ok(None),
+            Err(e) => return Err(Error::format(path, format!("{name}: {e}"))),
+        };
+        let size = entry.size();
+        if size > entry.compressed_size().saturating_mul(MAX_DEFLATE_RATIO) + 1024
+            || entry.compressed_size() > limit
+        {
+            return Err(Error::format(
+                path,
+                format!(
+                    "{name}: the archive claims {size} bytes from {} compressed (corrupt)",
+                    entry.compressed_size()
+                ),
+            ));
+        }
+        let mut bytes = Vec::new();
+        (&mut entry)
+            .take(size)
+            .read_to_end(&mut bytes)
+            .map_err(|e| Error::format(path, format!("{name}: {e}")))?;
+        npy_array(path, name, &bytes).map(Some)
+    }
 }
 
 /// Read one named float array (any shape) from an `.npz` archive as f32.
 pub fn read_npz_array(path: &Path, name: &str) -> Result<(Vec<u64>, Vec<Real>)> {
-    let mut npz = open_npz(path)?;
-    let npy = npz
-        .by_name(name)
-        .map_err(|e| Error::format(path, format!("{name}: {e}")))?
-        .ok_or_else(|| Error::format(path, format!("archive has no '{name}' array")))?;
-    read_float_array(path, name, npy)
+    Npz::open(path)?
+        .array(name)?
+        .ok_or_else(|| Error::format(path, format!("archive has no '{name}' array")))
 }
 
 /// A named f32 array for [`write_npz`].

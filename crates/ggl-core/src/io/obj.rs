@@ -13,9 +13,9 @@ use crate::shape::TriMesh;
 /// Positions, optional per-vertex normals, and triangles (indices not yet checked).
 pub(crate) type ObjContent = (Vec<Point3>, Option<Vec<Vector3>>, Vec<[i64; 3]>);
 
-pub(crate) fn read_obj(path: &Path) -> Result<ObjContent> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.len() == 0 {
+/// Parse OBJ text held in `bytes` (`path` names it in errors).
+pub(crate) fn read_obj(path: &Path, bytes: &[u8]) -> Result<ObjContent> {
+    if bytes.is_empty() {
         return Err(Error::format(path, "file is empty"));
     }
     let options = tobj::LoadOptions {
@@ -24,9 +24,11 @@ pub(crate) fn read_obj(path: &Path) -> Result<ObjContent> {
         ignore_points: true,
         ignore_lines: true,
     };
-    // Materials are irrelevant to geometry: ignore a missing .mtl.
-    let (models, _) = tobj::load_obj(path, &options)
-        .map_err(|e| Error::format(path, format!("not a valid OBJ file: {e}")))?;
+    // Materials are irrelevant to geometry: no .mtl is opened.
+    let (models, _) = tobj::load_obj_buf(&mut &bytes[..], &options, |_| {
+        Ok((Vec::new(), Default::default()))
+    })
+    .map_err(|e| Error::format(path, format!("not a valid OBJ file: {e}")))?;
     let mut points = Vec::new();
     let mut normals = Vec::new();
     let mut faces = Vec::new();

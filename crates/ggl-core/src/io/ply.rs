@@ -1,10 +1,10 @@
 //! PLY through ply-rs: ascii and binary (both endiannesses) in, ascii or binary out.
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::Write;
 use std::path::Path;
 
 use ply_rs::parser::Parser;
-use ply_rs::ply::{DefaultElement, Property, PropertyAccess};
+use ply_rs::ply::{DefaultElement, Encoding, Property, PropertyAccess};
 
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomically;
@@ -96,16 +96,68 @@ pub(crate) struct PlyContent {
     pub has_face_element: bool,
 }
 
-fn open(path: &Path) -> Result<BufReader<std::fs::File>> {
-    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    Ok(BufReader::new(f))
+/// The fewest bytes one record of `def` takes: binary, the sizes of its scalars and of its
+/// lists' length fields; text, one character per property and a line end.
+fn min_record_bytes(def: &ply_rs::ply::ElementDef, encoding: Encoding) -> usize {
+    use ply_rs::ply::{PropertyType, ScalarType};
+    let size = |t: &ScalarType| match t {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    };
+    match encoding {
+        Encoding::Ascii => 2 * def.properties.len(),
+        _ => def
+            .properties
+            .values()
+            .map(|p| match &p.data_type {
+                PropertyType::Scalar(t) => size(t),
+                PropertyType::List(len, _) => size(len),
+            })
+            .sum(),
+    }
 }
 
-pub(crate) fn read_ply(path: &Path) -> Result<PlyContent> {
-    let mut r = open(path)?;
-    if r.fill_buf().map_err(|e| Error::io(path, e))?.is_empty() {
+/// ply-rs's header grammar panics on a count that does not fit 64 bits: refuse those first.
+fn check_header_numbers(path: &Path, bytes: &[u8]) -> Result<()> {
+    for line in bytes.split(|&b| b == b'\n') {
+        let text = line.trim_ascii();
+        if text == b"end_header" {
+            break;
+        }
+        if text.starts_with(b"comment") || text.starts_with(b"obj_info") {
+            continue;
+        }
+        for run in text
+            .split(|b| !b.is_ascii_digit())
+            .filter(|r| !r.is_empty())
+        {
+            if std::str::from_utf8(run)
+                .ok()
+                .and_then(|r| r.parse::<u64>().ok())
+                .is_none()
+            {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "not a valid PLY file: the header line '{}' holds a number out of range",
+                        String::from_utf8_lossy(&text[..text.len().min(80)])
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Parse a PLY file held in `bytes` (`path` names it in errors).
+pub(crate) fn read_ply(path: &Path, bytes: &[u8]) -> Result<PlyContent> {
+    if bytes.is_empty() {
         return Err(Error::format(path, "file is empty"));
     }
+    check_header_numbers(path, bytes)?;
+    let mut r = bytes;
     let bad = |e: std::io::Error| Error::format(path, format!("not a valid PLY file: {e}"));
     let header = Parser::<DefaultElement>::new()
         .read_header(&mut r)
@@ -121,6 +173,21 @@ pub(crate) fn read_ply(path: &Path) -> Result<PlyContent> {
     };
     let mut vertex_seen = false;
     for (name, def) in &header.elements {
+        // Every record takes some bytes: a count the rest of the file cannot hold is an error,
+        // before anything is allocated for it (and an element without properties, which would
+        // take none, is refused).
+        let record = min_record_bytes(def, header.encoding);
+        if def.count > 0 && (record == 0 || def.count > r.len() / record) {
+            return Err(Error::format(
+                path,
+                format!(
+                    "the header declares {} {name} elements but the {} bytes after it cannot \
+                     hold them (truncated or malformed)",
+                    def.count,
+                    r.len()
+                ),
+            ));
+        }
         let truncated = |e: std::io::Error| {
             Error::format(
                 path,

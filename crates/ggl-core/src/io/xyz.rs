@@ -8,8 +8,17 @@ use crate::io::atomic::write_atomically;
 use crate::math::{Point3, Vector3};
 use crate::shape::PointCloud;
 
-pub(crate) fn read_xyz(path: &Path) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+/// Parse XYZ text held in `bytes` (`path` names it in errors).
+pub(crate) fn read_xyz(path: &Path, bytes: &[u8]) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        Error::format(
+            path,
+            format!(
+                "not a text file (invalid UTF-8 at byte {})",
+                e.valid_up_to()
+            ),
+        )
+    })?;
     let mut points = Vec::new();
     let mut normals = Vec::new();
     let mut columns = None;

@@ -139,7 +139,8 @@ pub fn extract_hierarchical(
 }
 
 /// Cells of `level` to refine: fully evaluated, and with a sign change or a corner within the
-/// band; then dilated.
+/// band, or on the grid's border with a corner inside (meshing caps the surface there); then
+/// dilated.
 fn active_cells(level: &Level, config: &HierarchicalConfig) -> Vec<bool> {
     let r = level.grid.resolution;
     let n = level.grid.points_per_axis();
@@ -159,7 +160,8 @@ fn active_cells(level: &Level, config: &HierarchicalConfig) -> Vec<bool> {
                     neg += (v < 0.0) as u32;
                     min_abs = min_abs.min(v.abs());
                 }
-                if known && ((neg > 0 && neg < 8) || min_abs < threshold) {
+                let border = i == 0 || j == 0 || k == 0 || i + 1 == r || j + 1 == r || k + 1 == r;
+                if known && ((neg > 0 && (neg < 8 || border)) || min_abs < threshold) {
                     active[(k * r + j) * r + i] = true;
                 }
             }

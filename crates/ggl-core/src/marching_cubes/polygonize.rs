@@ -195,11 +195,18 @@ struct PlaneVertices {
 }
 
 /// Extract the zero level set of `values` (one per grid point, x fastest; NaN marks a point
-/// that was not evaluated, and cells touching one are skipped).
+/// that was not evaluated, and cells touching one are skipped). Points on the grid's outer
+/// faces count as outside, so a surface that reaches the box is closed there by a cap on the
+/// box's face and the mesh stays watertight.
 pub fn polygonize_grid(grid: &GridSpec, values: &[Real]) -> TriMesh {
     let n = grid.points_per_axis();
     assert_eq!(values.len(), n * n * n, "one value per grid point");
-    let value = |i: usize, j: usize, k: usize| values[(k * n + j) * n + i];
+    let last = n - 1;
+    let value = |i: usize, j: usize, k: usize| {
+        let v = values[(k * n + j) * n + i];
+        let border = i == 0 || j == 0 || k == 0 || i == last || j == last || k == last;
+        if border { v.max(Real::MIN_POSITIVE) } else { v }
+    };
     let crossed = |a: Real, b: Real| !a.is_nan() && !b.is_nan() && ((a < 0.0) != (b < 0.0));
     let lerp = |p: Point3, q: Point3, a: Real, b: Real| {
         let t = (a / (a - b)).clamp(EDGE_MARGIN, 1.0 - EDGE_MARGIN);

@@ -1,4 +1,4 @@
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use rayon::prelude::*;
 
@@ -7,20 +7,23 @@ use crate::error::Result;
 use crate::math::{Point3, Real, Vector3};
 use crate::partitioning::{Bvh, TRAVERSAL_STACK};
 use crate::query::point_triangle::{TriangleFeature, closest_point_on_triangle};
-use crate::query::ray_triangle::{ray_triangle, triangle_solid_angle};
+use crate::query::ray_triangle::{ray_triangle, triangle_solid_angle, triangle_solid_angle_f64};
 use crate::shape::TriMesh;
 
 /// How [`MeshSdf`] decides inside from outside.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SignMode {
-    /// Pseudo-normals when every edge is shared by exactly two triangles, else winding numbers.
+    /// Winding numbers, unless the mesh is verified to be one clean closed surface (see
+    /// [`MeshSdf::is_clean_closed`]), where pseudo-normals give the same sign faster.
     #[default]
     Auto,
-    /// Angle-weighted pseudo-normals (Bærentzen and Aanæs, 2005): exact on closed,
-    /// consistently oriented meshes.
+    /// Angle-weighted pseudo-normals (Bærentzen and Aanæs, 2005): exact on one closed,
+    /// consistently oriented, non-self-intersecting surface, and wrong where closed parts
+    /// overlap or a part is inverted.
     PseudoNormal,
-    /// The generalised winding number (Jacobson et al., 2013) with the hierarchical dipole
-    /// approximation of Barill et al. (2018): right on open, non-watertight meshes too.
+    /// The generalised winding number `w` (Jacobson et al., 2013) with the hierarchical dipole
+    /// approximation of Barill et al. (2018); inside means `|w| >= 1/2`, so overlapping parts
+    /// (`w = 2`), inverted parts (`w = -1`), open parts and duplicated faces are all right.
     WindingNumber,
 }
 
@@ -79,6 +82,7 @@ pub struct MeshSdf {
     vertex_normals: Vec<Vector3>,
     dipoles: Vec<Dipole>,
     closed: bool,
+    clean: bool,
     sign_mode: SignMode,
 }
 
@@ -86,11 +90,15 @@ impl MeshSdf {
     /// Build the acceleration structures for `mesh` (which must have a face of positive area).
     pub fn new(mesh: &TriMesh) -> Result<Self> {
         mesh.require_area()?;
-        let boxes: Vec<Aabb> = (0..mesh.triangles.len())
-            .map(|t| Aabb::from_points(&mesh.triangle(t)))
+        // A triangle repeated with the same corners in the same orientation (a duplicated
+        // face) would count twice in the winding number; keep its first copy.
+        let kept = distinct_triangles(mesh);
+        let boxes: Vec<Aabb> = kept
+            .iter()
+            .map(|&t| Aabb::from_points(&mesh.triangle(t as usize)))
             .collect();
         let bvh = Bvh::build(&boxes);
-        let ids = bvh.primitives.clone();
+        let ids: Vec<u32> = bvh.primitives.iter().map(|&i| kept[i as usize]).collect();
         let tris: Vec<[Point3; 3]> = ids.iter().map(|&t| mesh.triangle(t as usize)).collect();
         let corners: Vec<[u32; 3]> = ids.iter().map(|&t| mesh.triangles[t as usize]).collect();
         let face_normals: Vec<Vector3> = tris
@@ -138,6 +146,7 @@ impl MeshSdf {
 
         let dipoles = build_dipoles(&bvh, &tris);
         let closed = mesh.edge_report().is_closed();
+        let clean = closed && is_one_oriented_surface(mesh);
         Ok(MeshSdf {
             bvh,
             tris,
@@ -148,6 +157,7 @@ impl MeshSdf {
             vertex_normals,
             dipoles,
             closed,
+            clean,
             sign_mode: SignMode::Auto,
         })
     }
@@ -163,10 +173,20 @@ impl MeshSdf {
         self.closed
     }
 
+    /// Whether the mesh is one clean closed surface: every edge shared by exactly two
+    /// triangles that run along it in opposite directions, one connected piece, and a positive
+    /// enclosed volume. Marching-cubes output of a connected solid is; furniture models made of
+    /// several overlapping closed parts are not. (Self-intersection within one piece is not
+    /// checked: meshes of one piece that pass through themselves are rare, and need
+    /// [`SignMode::WindingNumber`].)
+    pub fn is_clean_closed(&self) -> bool {
+        self.clean
+    }
+
     /// The sign rule in effect (what [`SignMode::Auto`] resolved to).
     pub fn effective_sign_mode(&self) -> SignMode {
         match self.sign_mode {
-            SignMode::Auto if self.closed => SignMode::PseudoNormal,
+            SignMode::Auto if self.clean => SignMode::PseudoNormal,
             SignMode::Auto => SignMode::WindingNumber,
             m => m,
         }
@@ -240,7 +260,10 @@ impl MeshSdf {
         self.closest_local(p).0.sqrt()
     }
 
-    /// The generalised winding number at `p`: about 1 inside, 0 outside.
+    /// The generalised winding number at `p`: about 1 inside, 0 outside (2 where two closed
+    /// parts overlap, -1 inside an inverted part). Far-away triangles are summed by first-order
+    /// dipoles, which puts the value up to about 0.05 off
+    /// [`MeshSdf::exact_winding_number`]; near ones exactly.
     pub fn winding_number(&self, p: &Point3) -> Real {
         let nodes = &self.bvh.nodes;
         let mut sum = 0.0;
@@ -271,6 +294,19 @@ impl MeshSdf {
         sum / (4.0 * std::f32::consts::PI)
     }
 
+    /// The generalised winding number at `p` summed exactly over every triangle in double
+    /// precision: the reference that [`MeshSdf::winding_number`] approximates. Linear in the
+    /// number of triangles; meant for checks.
+    pub fn exact_winding_number(&self, p: &Point3) -> f64 {
+        let p = p.cast::<f64>();
+        let sum: f64 = self
+            .tris
+            .iter()
+            .map(|t| triangle_solid_angle_f64(&p, &t.map(|v| v.cast::<f64>())))
+            .sum();
+        sum / (4.0 * std::f64::consts::PI)
+    }
+
     /// Whether `p` is inside the mesh, by the sign rule in effect.
     pub fn contains(&self, p: &Point3) -> bool {
         self.signed_distance(p) < 0.0
@@ -281,7 +317,7 @@ impl MeshSdf {
         let (d2, t, q, f) = self.closest_local(p);
         let d = d2.sqrt();
         let inside = match self.effective_sign_mode() {
-            SignMode::WindingNumber => self.winding_number(p) > 0.5,
+            SignMode::WindingNumber => self.winding_number(p).abs() >= 0.5,
             _ => {
                 let n = match f {
                     TriangleFeature::Face => self.face_normals[t],
@@ -370,6 +406,45 @@ impl MeshSdf {
             normal: self.face_normals[i],
         })
     }
+}
+
+/// Indices of the triangles of `mesh` that do not repeat an earlier one: same three corner
+/// positions in the same cyclic order.
+fn distinct_triangles(mesh: &TriMesh) -> Vec<u32> {
+    let bits = |v: u32| {
+        let p = mesh.vertices[v as usize];
+        [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+    };
+    let mut seen = HashSet::with_capacity(mesh.triangles.len());
+    (0..mesh.triangles.len() as u32)
+        .filter(|&t| {
+            let c = mesh.triangles[t as usize].map(bits);
+            // Rotate so the smallest corner comes first: the key keeps the orientation.
+            let first = (0..3).min_by_key(|&k| c[k]).unwrap_or(0);
+            seen.insert([c[first], c[(first + 1) % 3], c[(first + 2) % 3]])
+        })
+        .collect()
+}
+
+/// Whether a closed mesh is consistently oriented, connected and encloses positive volume.
+fn is_one_oriented_surface(mesh: &TriMesh) -> bool {
+    // Each directed edge appears once: the two triangles of an edge run along it in opposite
+    // directions.
+    let mut directed: HashSet<(u32, u32)> = HashSet::with_capacity(mesh.triangles.len() * 3);
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            if !directed.insert((t[k], t[(k + 1) % 3])) {
+                return false;
+            }
+        }
+    }
+    let volume: f64 = (0..mesh.triangles.len())
+        .map(|t| {
+            let [a, b, c] = mesh.triangle(t).map(|v| v.coords.cast::<f64>());
+            a.dot(&b.cross(&c))
+        })
+        .sum();
+    volume > 0.0 && mesh.connected_components() == 1
 }
 
 fn build_dipoles(bvh: &Bvh, tris: &[[Point3; 3]]) -> Vec<Dipole> {

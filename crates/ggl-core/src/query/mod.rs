@@ -9,4 +9,4 @@ pub use point_triangle::{
     TriangleFeature, closest_point_on_segment, closest_point_on_triangle,
     point_triangle_squared_distance,
 };
-pub use ray_triangle::{ray_triangle, triangle_solid_angle};
+pub use ray_triangle::{ray_triangle, triangle_solid_angle, triangle_solid_angle_f64};

@@ -35,12 +35,28 @@ pub fn ray_triangle(
 /// positive when `p` is behind the triangle's counter-clockwise side, summing to `4 pi` over
 /// a closed outward-oriented surface around `p`.
 #[inline]
-pub fn triangle_solid_angle(p: &Point3, [a, b, c]: &[Point3; 3]) -> Real {
+pub fn triangle_solid_angle(p: &Point3, tri: &[Point3; 3]) -> Real {
+    solid_angle(p, tri)
+}
+
+/// [`triangle_solid_angle`] in double precision, for reference computations.
+pub fn triangle_solid_angle_f64(
+    p: &nalgebra::Point3<f64>,
+    tri: &[nalgebra::Point3<f64>; 3],
+) -> f64 {
+    solid_angle(p, tri)
+}
+
+#[inline]
+fn solid_angle<T: nalgebra::RealField + Copy>(
+    p: &nalgebra::Point3<T>,
+    [a, b, c]: &[nalgebra::Point3<T>; 3],
+) -> T {
     let a = a - p;
     let b = b - p;
     let c = c - p;
     let (la, lb, lc) = (a.norm(), b.norm(), c.norm());
     let num = a.dot(&b.cross(&c));
     let den = la * lb * lc + a.dot(&b) * lc + a.dot(&c) * lb + b.dot(&c) * la;
-    2.0 * num.atan2(den)
+    (num.atan2(den)) * (T::one() + T::one())
 }
