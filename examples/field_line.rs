@@ -14,7 +14,7 @@ use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use ggl_model::default_model;
 use ggl_model::reconstruct::initial_latent;
 use ggl_model::settings::{Overrides, SamplerKind, ScanMode, paper_config};
-use ggl_model::vae::LatentSdf;
+use ggl_model::vae::LatentOracle;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let coord = |i: usize| -> Result<f32, Box<dyn std::error::Error>> {
@@ -43,7 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &Overrides::default(),
     )?;
     let u0 = initial_latent(&model, &scan, &cfg, 0)?.u0;
-    let field = LatentSdf::new(&model.vae, model.vae_latent(&u0));
+    let field = LatentOracle::new(&model.vae, model.vae_latent(&u0));
     let truth = MeshSdf::new(&chair.mesh)?;
     let line: Vec<Point3> = (0..400)
         .map(|i| Point3::new(x, -1.0 + 2.0 * i as f32 / 399.0, z))

@@ -9,7 +9,7 @@ use ggl_core::{PointCloud, TriMesh};
 use ggl_model::run::load_run;
 use ggl_model::train::data::BatchConfig;
 use ggl_model::train::{TrainVaeConfig, train_vae};
-use ggl_model::vae::{GridConfig, LatentSdf, Vae, VaeConfig};
+use ggl_model::vae::{GridConfig, LatentOracle, Vae, VaeConfig};
 
 use crate::common::prepared_shapes;
 
@@ -87,7 +87,7 @@ fn overfits(vae_cfg: &VaeConfig, steps: usize, fraction: f64) {
     let sample = TrainingSample::read_npz(&npz).unwrap();
     let input: Vec<Point3> = sample.surface_points[..512].to_vec();
     let z = vae.encode_cloud(&cfg, &input, &device).unwrap().mean;
-    let oracle = LatentSdf::new(&vae, z);
+    let oracle = LatentOracle::new(&vae, z);
     let (mesh, _) = extract_hierarchical(
         &GridSpec::cube(64),
         &oracle,

@@ -24,7 +24,7 @@ use crate::latent::LatentModel;
 use crate::latent::PAPER_ENCODER_POINTS;
 use crate::run::{Weights, load_run, read_config};
 use crate::train::TrainVaeConfig;
-use crate::vae::{LatentSdf, Vae, VaeConfig};
+use crate::vae::{LatentOracle, Vae, VaeConfig};
 use crate::{ModelError, Result};
 
 /// The sampler that turns the encoding into the final latent.
@@ -358,7 +358,7 @@ pub fn mesh_latent(
     u: &[Real],
     resolution: usize,
 ) -> Result<(TriMesh, MeshingStats)> {
-    let oracle = LatentSdf::new(&model.vae, model.vae_latent(u));
+    let oracle = LatentOracle::new(&model.vae, model.vae_latent(u));
     let hier = HierarchicalConfig {
         band: 2.0,
         ..Default::default()

@@ -4,12 +4,12 @@ use std::path::{Path, PathBuf};
 
 use ggl_core::dataset::TrainingSample;
 use ggl_core::math::Point3;
-use ggl_core::sampling::farthest_point_sampling;
 use rand::RngExt;
 use rand::seq::index::sample as sample_indices;
 use rand_distr::{Distribution, Exp, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use crate::vae::fps_queries;
 use crate::{ModelError, Result};
 
 /// The prepared shapes of a folder (every `.npz` below it; the first folder level under it
@@ -183,34 +183,6 @@ pub fn draw_input<R: rand::Rng + ?Sized>(
         }
     }
     pts
-}
-
-/// Farthest-point query tokens of an input cloud, flat (none for `tokens` 0). The walk starts at the point farthest
-/// from the centroid, so the queries (and the encoding) do not depend on the points' order.
-pub fn fps_queries(input: &[Point3], tokens: usize) -> Result<Vec<f32>> {
-    if tokens == 0 {
-        return Ok(Vec::new());
-    }
-    let n = input.len().max(1) as f32;
-    let centroid = input
-        .iter()
-        .fold(Point3::origin().coords, |a, p| a + p.coords)
-        / n;
-    let start = input
-        .iter()
-        .enumerate()
-        .max_by(|a, b| {
-            (a.1.coords - centroid)
-                .norm_squared()
-                .total_cmp(&(b.1.coords - centroid).norm_squared())
-        })
-        .map_or(0, |(i, _)| i);
-    let idx = farthest_point_sampling(input, tokens, start)?;
-    let mut q = Vec::with_capacity(tokens * 3);
-    for i in idx {
-        push(&mut q, &input[i]);
-    }
-    Ok(q)
 }
 
 /// Draw one shape's VAE batch.

@@ -11,9 +11,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::denoiser::{Denoiser, DenoiserConfig};
 use crate::run::{load_run, write_config};
-use crate::train::data::{BatchConfig, ShapeSet, draw_input, fps_queries};
+use crate::train::data::{BatchConfig, ShapeSet, draw_input};
 use crate::train::session::{LoopSettings, open_run, run_steps, single_graph};
 use crate::train::{StepReport, TrainSummary};
+use crate::vae::fps_queries;
 use crate::vae::{Vae, VaeArchitecture, VaeConfig};
 use crate::{ModelError, Result};
 

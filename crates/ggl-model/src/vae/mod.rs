@@ -6,13 +6,15 @@ mod dispatch;
 mod grid;
 mod model;
 mod oracle;
+mod queries;
 
 pub use config::{GridConfig, VaeArchitecture, VaeConfig};
 pub use decoder::VecSetTokens;
 pub use dispatch::{DecoderTokens, Vae};
 pub use grid::{FeatureGrid, GridVae};
 pub use model::{Posterior, VecSetVae};
-pub use oracle::LatentSdf;
+pub use oracle::LatentOracle;
+pub use queries::fps_queries;
 
 /// Helpers for tests and benches.
 pub mod testing {

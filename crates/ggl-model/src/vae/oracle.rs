@@ -6,8 +6,7 @@ use ggl_core::marching_cubes::SdfOracle;
 use ggl_core::math::{Point3, Real};
 
 use crate::Result;
-use crate::train::data::fps_queries;
-use crate::vae::{DecoderTokens, Posterior, Vae, VaeConfig};
+use crate::vae::{DecoderTokens, Posterior, Vae, VaeConfig, fps_queries};
 
 impl Vae {
     /// Encode one point cloud (unit-sphere frame), with farthest-point query tokens for the
@@ -28,17 +27,17 @@ impl Vae {
 }
 
 /// One latent's decoder, token part computed once, answering batches of SDF queries.
-pub struct LatentSdf<'a> {
+pub struct LatentOracle<'a> {
     vae: &'a Vae,
     tokens: DecoderTokens,
     device: Device,
 }
 
-impl<'a> LatentSdf<'a> {
+impl<'a> LatentOracle<'a> {
     /// Prepare the decoder of latent `z` `[1, M, C]`.
     pub fn new(vae: &'a Vae, z: Tensor<3>) -> Self {
         let device = z.device();
-        LatentSdf {
+        LatentOracle {
             vae,
             tokens: vae.decode_tokens(z),
             device,
@@ -46,7 +45,7 @@ impl<'a> LatentSdf<'a> {
     }
 }
 
-impl SdfOracle for LatentSdf<'_> {
+impl SdfOracle for LatentOracle<'_> {
     fn evaluate(&self, points: &[Point3]) -> Vec<Real> {
         let flat: Vec<f32> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
         let x = Tensor::<3>::from_data(TensorData::new(flat, [1, points.len(), 3]), &self.device);
