@@ -29,12 +29,12 @@ fn flatten3<T: std::ops::Index<usize, Output = Real>>(v: &[T]) -> Vec<Real> {
 }
 
 /// The array `name` of `npz`, which must be there.
-fn array(npz: &mut Npz, path: &Path, name: &str) -> Result<(Vec<u64>, Vec<Real>)> {
+fn array(npz: &mut Npz<'_>, path: &Path, name: &str) -> Result<(Vec<u64>, Vec<Real>)> {
     npz.array(name)?
         .ok_or_else(|| Error::format(path, format!("archive has no '{name}' array")))
 }
 
-fn rows3(npz: &mut Npz, path: &Path, name: &str) -> Result<Vec<[Real; 3]>> {
+fn rows3(npz: &mut Npz<'_>, path: &Path, name: &str) -> Result<Vec<[Real; 3]>> {
     let (shape, data) = array(npz, path, name)?;
     if shape.len() != 2 || shape[1] != 3 {
         return Err(Error::format(
@@ -129,7 +129,7 @@ impl TrainingSample {
     pub fn read_npz(path: &Path) -> Result<Self> {
         let mut npz = Npz::open(path)?;
         let npz = &mut npz;
-        let pts = |npz: &mut Npz, name| -> Result<Vec<Point3>> {
+        let pts = |npz: &mut Npz<'_>, name| -> Result<Vec<Point3>> {
             Ok(rows3(npz, path, name)?
                 .into_iter()
                 .map(Point3::from)

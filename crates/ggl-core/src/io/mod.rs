@@ -81,10 +81,9 @@ pub fn read_shape(path: &Path) -> Result<Shape> {
     read_shape_bytes(path, &read_bytes(path)?)
 }
 
-/// [`read_shape`] on the content of a file held in memory: `name`'s extension says the format
+/// [`read_shape`] on the content of a file held in memory: `path`'s extension says the format
 /// and errors name it.
-pub fn read_shape_bytes(name: &Path, bytes: &[u8]) -> Result<Shape> {
-    let path = name;
+pub fn read_shape_bytes(path: &Path, bytes: &[u8]) -> Result<Shape> {
     match extension(path).as_str() {
         "ply" => {
             let c = ply::read_ply(path, bytes)?;
@@ -152,10 +151,9 @@ pub fn read_point_cloud(path: &Path) -> Result<PointCloud> {
     read_point_cloud_bytes(path, &read_bytes(path)?)
 }
 
-/// [`read_point_cloud`] on the content of a file held in memory: `name`'s extension says the
+/// [`read_point_cloud`] on the content of a file held in memory: `path`'s extension says the
 /// format and errors name it.
-pub fn read_point_cloud_bytes(name: &Path, bytes: &[u8]) -> Result<PointCloud> {
-    let path = name;
+pub fn read_point_cloud_bytes(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
     let (points, normals) = match extension(path).as_str() {
         "ply" => {
             let c = ply::read_ply(path, bytes)?;

@@ -1,6 +1,7 @@
 //! NumPy files: `.npy` point clouds (N×3, or N×6 with normals; f32 or f64) and `.npz`
 //! archives of named f32 arrays.
 
+use std::borrow::Cow;
 use std::io::{Cursor, Read};
 use std::path::{Path, PathBuf};
 
@@ -140,8 +141,8 @@ pub(crate) fn read_npz_cloud(
     path: &Path,
     bytes: &[u8],
 ) -> Result<(Vec<Point3>, Option<Vec<Vector3>>)> {
-    let mut npz = Npz::from_bytes(path, bytes.to_vec())?;
-    let rows = |npz: &mut Npz, names: &[&str]| -> Result<Option<Vec<[Real; 3]>>> {
+    let mut npz = Npz::from_bytes(path, bytes)?;
+    let rows = |npz: &mut Npz<'_>, names: &[&str]| -> Result<Option<Vec<[Real; 3]>>> {
         for name in names {
             if let Some((shape, data)) = npz.array(name)? {
                 return rows_of_three(path, name, &shape, &data).map(Some);
@@ -163,23 +164,30 @@ pub(crate) fn read_npz_cloud(
 /// 1032), with room: an entry that claims more is lying.
 const MAX_DEFLATE_RATIO: u64 = 1100;
 
-/// An `.npz` archive held in memory, read one named array at a time.
-pub struct Npz {
+/// An `.npz` archive held in memory (its own bytes, or borrowed ones), read one named array at
+/// a time.
+pub struct Npz<'a> {
     path: PathBuf,
     /// The archive's size in bytes.
     len: u64,
-    zip: zip::ZipArchive<Cursor<Vec<u8>>>,
+    zip: zip::ZipArchive<Cursor<Cow<'a, [u8]>>>,
 }
 
-impl Npz {
+impl Npz<'static> {
     /// Read the archive at `path`.
-    pub fn open(path: &Path) -> Result<Npz> {
+    pub fn open(path: &Path) -> Result<Npz<'static>> {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        Npz::from_bytes(path, bytes)
+        Npz::new(path, Cow::Owned(bytes))
+    }
+}
+
+impl<'a> Npz<'a> {
+    /// The archive held in `bytes` (`path` names it in errors).
+    pub fn from_bytes(path: &Path, bytes: &'a [u8]) -> Result<Npz<'a>> {
+        Npz::new(path, Cow::Borrowed(bytes))
     }
 
-    /// The archive held in `bytes` (`path` names it in errors).
-    pub fn from_bytes(path: &Path, bytes: Vec<u8>) -> Result<Npz> {
+    fn new(path: &Path, bytes: Cow<'a, [u8]>) -> Result<Npz<'a>> {
         if bytes.is_empty() {
             return Err(Error::format(path, "file is empty"));
         }

@@ -8,7 +8,7 @@ use crate::math::{Point3, Real, Vector3};
 use crate::partitioning::{Bvh, TRAVERSAL_STACK};
 use crate::query::point_triangle::{TriangleFeature, closest_point_on_triangle};
 use crate::query::ray_triangle::{ray_triangle, triangle_solid_angle, triangle_solid_angle_f64};
-use crate::shape::TriMesh;
+use crate::shape::{TriMesh, position_key};
 
 /// How [`MeshSdf`] decides inside from outside.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -411,10 +411,7 @@ impl MeshSdf {
 /// Indices of the triangles of `mesh` that do not repeat an earlier one: same three corner
 /// positions in the same cyclic order.
 fn distinct_triangles(mesh: &TriMesh) -> Vec<u32> {
-    let bits = |v: u32| {
-        let p = mesh.vertices[v as usize];
-        [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
-    };
+    let bits = |v: u32| position_key(&mesh.vertices[v as usize]);
     let mut seen = HashSet::with_capacity(mesh.triangles.len());
     (0..mesh.triangles.len() as u32)
         .filter(|&t| {

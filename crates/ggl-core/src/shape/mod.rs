@@ -9,3 +9,4 @@ pub use normalization::Normalization;
 pub use point_cloud::PointCloud;
 pub use smoothing::TaubinConfig;
 pub use tri_mesh::TriMesh;
+pub(crate) use tri_mesh::position_key;

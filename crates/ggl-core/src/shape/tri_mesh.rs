@@ -130,10 +130,7 @@ impl TriMesh {
     /// kept), as mesh tools such as trimesh, MeshLab and Open3D do on load; vertices used by
     /// no triangle are kept. A mesh whose distinct vertices never coincide comes back equal.
     pub fn welded(&self) -> TriMesh {
-        let key = |p: &Point3| {
-            // +0.0 and -0.0 are one position.
-            [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
-        };
+        let key = position_key;
         let mut first: HashMap<_, u32> = HashMap::with_capacity(self.vertices.len());
         let mut vertices = Vec::with_capacity(self.vertices.len());
         let remap: Vec<u32> = self
@@ -241,6 +238,12 @@ impl TriMesh {
         })?;
         Ok((self.transformed(&t), t))
     }
+}
+
+/// A hashable key that is equal for two points exactly when they are at one position
+/// (+0.0 and -0.0 count as one).
+pub(crate) fn position_key(p: &Point3) -> [u32; 3] {
+    [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
 }
 
 #[cfg(test)]
