@@ -301,3 +301,65 @@ fn reconstruct_rejects_bad_clouds_and_models_and_writes_nothing() {
     assert_clean_failure(&out, &stderr, "gg-langevin sampler only");
     assert!(!out_mesh.exists());
 }
+
+/// `--sampler poisson` needs no model: a scan of the torus asset gives a closed torus-sized
+/// mesh; a cloud that lies in one plane is refused with the file's name and no output.
+#[test]
+fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
+    let dir = tempfile::tempdir().unwrap();
+    let scan = dir.path().join("scan.ply");
+    let (out, _, stderr) = run(ggl()
+        .args(["scan", "--mode", "sparse", "--input"])
+        .arg(repo_file("assets/meshes/torus.ply"))
+        .arg("--out")
+        .arg(&scan));
+    assert!(out.status.success(), "{stderr}");
+    let mesh = dir.path().join("mesh.ply");
+    let report = dir.path().join("report.json");
+    let (out, stdout, stderr) = run(ggl()
+        .args([
+            "reconstruct",
+            "--sampler",
+            "poisson",
+            "--poisson-depth",
+            "6",
+            "--input",
+        ])
+        .arg(&scan)
+        .arg("--output")
+        .arg(&mesh)
+        .arg("--json")
+        .arg(&report));
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("screened Poisson"), "{stdout}");
+    let m = read_mesh(&mesh).unwrap();
+    assert!(m.welded().edge_report().is_closed());
+    let truth = read_mesh(&repo_file("assets/meshes/torus.ply")).unwrap();
+    let size = |m: &ggl_core::TriMesh| {
+        let xs: Vec<f32> = m.vertices.iter().map(|v| v.x).collect();
+        xs.iter().copied().fold(f32::MIN, f32::max) - xs.iter().copied().fold(f32::MAX, f32::min)
+    };
+    assert!(
+        (size(&m) / size(&truth) - 1.0).abs() < 0.1,
+        "{} vs {}",
+        size(&m),
+        size(&truth)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(r["report"]["estimated_normals"], true);
+
+    let flat = dir.path().join("flat.xyz");
+    let pts: Vec<Point3> = (0..400)
+        .map(|i| Point3::new((i % 20) as f32 * 0.05, (i / 20) as f32 * 0.05, 0.0))
+        .collect();
+    write_point_cloud(&flat, &PointCloud::new(pts, None).unwrap()).unwrap();
+    let bad = dir.path().join("bad.ply");
+    let (out, _, stderr) = run(ggl()
+        .args(["reconstruct", "--sampler", "poisson", "--input"])
+        .arg(&flat)
+        .arg("--output")
+        .arg(&bad));
+    assert_clean_failure(&out, &stderr, "flat.xyz");
+    assert!(stderr.contains("plane"), "{stderr}");
+    assert!(!bad.exists());
+}

@@ -4,6 +4,7 @@ mod fuzz;
 mod io;
 mod marching_cubes;
 mod metrics;
+mod poisson;
 mod render;
 mod sampler;
 mod sampling;

@@ -5,5 +5,6 @@ mod encoder;
 mod gradients;
 mod init_and_persistence;
 mod overfit;
+mod prior;
 mod toy;
 mod training;

@@ -272,9 +272,17 @@ pub struct TrainPriorArgs {
     /// Latents per step (overrides the config).
     #[arg(long)]
     pub batch: Option<usize>,
-    /// Continue the run in --out from its last checkpoint.
+    /// Continue the run in --out from its last checkpoint (on a finished run with no steps
+    /// left, this only measures it, as with --held-out).
     #[arg(long)]
     pub resume: bool,
+    /// After training, measure the loss at each of --sigmas on encodings of these prepared
+    /// held-out shapes and of the training shapes; printed, and written to OUT/sigma_loss.json.
+    #[arg(long)]
+    pub held_out: Option<PathBuf>,
+    /// The noise levels of --held-out, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.02, 0.05, 0.2, 1.0, 10.0])]
+    pub sigmas: Vec<f32>,
 }
 
 #[derive(Debug, Args)]
@@ -289,9 +297,28 @@ pub struct ReconstructArgs {
     /// (5000 steps, sigma 0.2 -> 0.02, lr 0.05, lambda 0.01) unless overridden.
     #[arg(long, default_value = "constant", value_parser = ["constant", "cosine"])]
     pub schedule: String,
-    /// gg-langevin, map, dps, daps or encoder.
-    #[arg(long, default_value = "gg-langevin", value_parser = ["gg-langevin", "map", "dps", "daps", "encoder"])]
+    /// gg-langevin, map, dps, daps or encoder (with the learned model), or poisson: screened
+    /// Poisson reconstruction with no model (normals estimated from the points and oriented
+    /// along a spanning tree unless the input has them; the --poisson-* options).
+    #[arg(long, default_value = "gg-langevin", value_parser = ["gg-langevin", "map", "dps", "daps", "encoder", "poisson"])]
     pub sampler: String,
+    /// Poisson: the finest grid has 2^DEPTH cells across the points' box (Open3D's depth).
+    #[arg(long, default_value_t = 8)]
+    pub poisson_depth: usize,
+    /// Poisson: weight of the screening term that pulls the surface to the points (0:
+    /// unscreened).
+    #[arg(long, default_value_t = 4.0)]
+    pub poisson_screening: f32,
+    /// Poisson: neighbours per point for normals, their orientation and the point's area.
+    #[arg(long, default_value_t = 30)]
+    pub poisson_neighbors: usize,
+    /// Poisson: remove the vertices whose point density is below this quantile (0 keeps the
+    /// whole watertight surface; 0.01-0.1 removes what the points do not support).
+    #[arg(long, default_value_t = 0.0)]
+    pub poisson_trim: f32,
+    /// Poisson: estimate normals even where the input has its own.
+    #[arg(long)]
+    pub poisson_estimate_normals: bool,
     /// Sampler steps.
     #[arg(long)]
     pub steps: Option<usize>,

@@ -37,6 +37,7 @@ pub mod sampler;
 pub mod sampling;
 pub mod scan;
 pub mod shape;
+pub mod surface;
 pub mod synth;
 
 pub use error::{Error, Result};

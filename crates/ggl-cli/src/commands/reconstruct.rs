@@ -6,6 +6,7 @@ use ggl_core::io::{
     read_point_cloud, write_json_atomically, write_mesh, write_mesh_ply_with_quality,
 };
 use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
+use ggl_core::{PointCloud, TriMesh};
 use ggl_model::default_model;
 use ggl_model::device::autodiff_device;
 use ggl_model::latent::LatentModel;
@@ -65,6 +66,35 @@ pub fn model(dir: Option<&Path>) -> anyhow::Result<LatentModel> {
     })
 }
 
+/// The picture of `--preview`: the input cloud and the reconstruction, two views each.
+pub(crate) fn write_preview(
+    path: &Path,
+    cloud: &PointCloud,
+    label: &str,
+    mesh: &TriMesh,
+) -> anyhow::Result<()> {
+    let panels = vec![
+        Panel {
+            label: "input".into(),
+            items: vec![Drawable::Points(cloud, [230, 120, 40])],
+        },
+        Panel {
+            label: label.into(),
+            items: vec![Drawable::Mesh(mesh, [150, 175, 210])],
+        },
+    ];
+    render_panels(
+        &panels,
+        &RenderConfig {
+            size: 320,
+            views: 2,
+            ..Default::default()
+        },
+    )
+    .write_png(path)?;
+    Ok(())
+}
+
 fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh");
     let ext = path.extension().and_then(|s| s.to_str()).unwrap_or("ply");
@@ -72,6 +102,9 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
 }
 
 pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
+    if args.sampler == "poisson" {
+        return crate::commands::reconstruct_poisson::run(args);
+    }
     let started = Instant::now();
     let cfg = config(args)?;
     if !ggl_core::io::is_mesh_file(&args.output) {
@@ -111,25 +144,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         }
     }
     if let Some(path) = &args.preview {
-        let panels = vec![
-            Panel {
-                label: "input".into(),
-                items: vec![Drawable::Points(&cloud, [230, 120, 40])],
-            },
-            Panel {
-                label: args.sampler.clone(),
-                items: vec![Drawable::Mesh(&results[0].mesh, [150, 175, 210])],
-            },
-        ];
-        render_panels(
-            &panels,
-            &RenderConfig {
-                size: 320,
-                views: 2,
-                ..Default::default()
-            },
-        )
-        .write_png(path)?;
+        write_preview(path, &cloud, &args.sampler, &results[0].mesh)?;
     }
     let total = started.elapsed().as_secs_f64();
     if let Some(path) = &args.json {

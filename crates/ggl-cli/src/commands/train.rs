@@ -2,9 +2,13 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use ggl_core::io::write_json_atomically;
 use ggl_model::denoiser::DenoiserConfig;
 use ggl_model::device::autodiff_device;
-use ggl_model::train::{StepReport, TrainPriorConfig, TrainVaeConfig, train_prior, train_vae};
+use ggl_model::train::{
+    SigmaLossConfig, StepReport, TrainPriorConfig, TrainVaeConfig, prior_sigma_losses, train_prior,
+    train_vae,
+};
 use ggl_model::vae::VaeConfig;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
@@ -117,5 +121,37 @@ pub fn prior(args: &TrainPriorArgs) -> anyhow::Result<ExitCode> {
         summary.final_loss,
         args.out.display()
     );
+    if let Some(held_out) = &args.held_out {
+        sigma_losses(args, held_out, train.input_points)?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The loss per noise level on the held-out and the training shapes, into OUT/sigma_loss.json.
+fn sigma_losses(args: &TrainPriorArgs, held_out: &Path, input_points: usize) -> anyhow::Result<()> {
+    let config = SigmaLossConfig {
+        sigmas: args.sigmas.clone(),
+        input_points,
+        ..Default::default()
+    };
+    let device = autodiff_device();
+    let measure = |data: &Path| prior_sigma_losses(&args.vae, &args.out, data, &config, &device);
+    let held = measure(held_out)?;
+    let train = measure(&args.data)?;
+    println!("sigma     held-out loss   training loss   held-out eps MSE (untrained)");
+    for (h, t) in held.iter().zip(&train) {
+        println!(
+            "{:<8}  {:>13.4}   {:>13.4}   {:.4} ({:.4})",
+            h.sigma, h.weighted, t.weighted, h.eps_mse, h.untrained_eps_mse
+        );
+    }
+    let report = serde_json::json!({
+        "held_out": held_out,
+        "data": args.data,
+        "config": config,
+        "held_out_losses": held,
+        "training_losses": train,
+    });
+    write_json_atomically(&args.out.join("sigma_loss.json"), &report)?;
+    Ok(())
 }

@@ -50,6 +50,34 @@ impl NearestNeighbors {
         (r.item as usize, r.distance.sqrt())
     }
 
+    /// The `k` indexed points nearest to `q` (fewer if fewer are indexed), nearest first, with
+    /// their distances.
+    pub fn nearest_k(&self, q: &Point3, k: usize) -> Vec<(usize, Real)> {
+        let Some(k) = std::num::NonZeroUsize::new(k.min(self.len)) else {
+            return Vec::new();
+        };
+        let mut found: Vec<(usize, Real)> = self
+            .tree
+            .query(&[q.x, q.y, q.z])
+            .nearest_n::<SquaredEuclidean<Real>>(k)
+            .execute()
+            .into_iter()
+            .map(|r| (r.item as usize, r.distance.sqrt()))
+            .collect();
+        found.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        found
+    }
+
+    /// How many points are indexed.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false: an empty set cannot be indexed.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
     /// For each query, the index of the nearest indexed point and the distance to it.
     pub fn nearest(&self, queries: &[Point3]) -> Vec<(usize, Real)> {
         queries

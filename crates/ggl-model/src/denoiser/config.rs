@@ -31,6 +31,13 @@ pub struct DenoiserConfig {
     /// A learned embedding per token position, added to the tokens: needed where tokens have
     /// fixed places (the grid VAE's cells), not for the VecSet's token set. Default false.
     pub positions: bool,
+    /// For a latent of `n^3` tokens on a grid (the grid VAE's cells, token `(i * n + j) * n + k`
+    /// at cell `(i, j, k)`): the transformer's tokens are blocks of `patch^3` neighbouring cells,
+    /// each read in and written out by one linear layer over their `patch^3 * channels` values,
+    /// as a vision transformer reads image patches. Attention then costs `patch^6` times less,
+    /// which is what makes a prior over the 512 cells of an 8-cell grid trainable on a CPU.
+    /// `n` must be a multiple of `patch`. Default 1 (one transformer token per latent token).
+    pub patch: usize,
     /// Latents are divided by this before the prior sees them, so that they have about unit
     /// variance (sigma_data = 1); measured on the training latents. Default 1.
     pub latent_scale: f32,
@@ -50,6 +57,7 @@ impl Default for DenoiserConfig {
             noise_scale: 1.0,
             classes: 0,
             positions: false,
+            patch: 1,
             latent_scale: 1.0,
         }
     }
@@ -74,6 +82,18 @@ impl DenoiserConfig {
         if !self.width.is_multiple_of(self.heads) || !self.noise_embedding.is_multiple_of(2) {
             return bad("width must be a multiple of heads and the noise embedding even".into());
         }
+        if self.patch == 0 {
+            return bad("patch must be at least 1".into());
+        }
+        if self.patch > 1 {
+            let n = grid_side(self.tokens);
+            if n.is_none_or(|n| !n.is_multiple_of(self.patch)) {
+                return bad(format!(
+                    "patch {} needs a latent of n^3 tokens with n a multiple of {}, got {} tokens",
+                    self.patch, self.patch, self.tokens
+                ));
+            }
+        }
         if !(self.latent_scale > 0.0 && self.latent_scale.is_finite()) {
             return bad(format!(
                 "latent_scale must be positive, got {}",
@@ -82,4 +102,20 @@ impl DenoiserConfig {
         }
         Ok(())
     }
+
+    /// The transformer's token count: `tokens / patch^3`.
+    pub fn patched_tokens(&self) -> usize {
+        self.tokens / self.patch.pow(3)
+    }
+
+    /// Values per transformer token: `channels * patch^3`.
+    pub fn patched_channels(&self) -> usize {
+        self.channels * self.patch.pow(3)
+    }
+}
+
+/// `n` with `n^3 = tokens`, if there is one.
+pub(crate) fn grid_side(tokens: usize) -> Option<usize> {
+    let n = (tokens as f64).cbrt().round() as usize;
+    (n * n * n == tokens).then_some(n)
 }

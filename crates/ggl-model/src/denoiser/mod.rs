@@ -2,6 +2,7 @@
 
 mod config;
 mod model;
+pub mod patches;
 
 pub use config::DenoiserConfig;
 pub use model::Denoiser;

@@ -7,6 +7,7 @@ use burn::tensor::{Device, Int, Tensor, TensorData};
 
 use crate::attention::Attention;
 use crate::denoiser::DenoiserConfig;
+use crate::denoiser::patches::{from_patches, to_patches};
 use crate::feed_forward::GegluFeedForward;
 
 /// `LayerNorm(x, no affine) * (1 + scale) + shift`, with `[scale, shift]` from the noise embedding.
@@ -68,6 +69,10 @@ pub struct Denoiser {
     output: Linear,
     noise_channels: usize,
     noise_scale: f32,
+    /// Cells per side of the latent grid, and of one transformer token (1: no patches; see
+    /// [`DenoiserConfig::patch`]).
+    grid: usize,
+    patch: usize,
 }
 
 impl Denoiser {
@@ -75,7 +80,7 @@ impl Denoiser {
     pub fn new(config: &DenoiserConfig, device: &Device) -> Self {
         let w = config.width;
         Denoiser {
-            input: LinearConfig::new(config.channels, w).init(device),
+            input: LinearConfig::new(config.patched_channels(), w).init(device),
             noise_mlp1: LinearConfig::new(config.noise_embedding, w).init(device),
             noise_mlp2: LinearConfig::new(w, w).init(device),
             class_embedding: (config.classes > 0)
@@ -85,7 +90,7 @@ impl Denoiser {
                     mean: 0.0,
                     std: 0.02,
                 }
-                .init([config.tokens, w], device)
+                .init([config.patched_tokens(), w], device)
             }),
             blocks: (0..config.blocks)
                 .map(|_| DenoiserBlock {
@@ -96,11 +101,17 @@ impl Denoiser {
                 })
                 .collect(),
             out_norm: LayerNormConfig::new(w).init(device),
-            output: LinearConfig::new(w, config.channels)
+            output: LinearConfig::new(w, config.patched_channels())
                 .with_initializer(Initializer::Zeros)
                 .init(device),
             noise_channels: config.noise_embedding,
             noise_scale: config.noise_scale,
+            grid: if config.patch > 1 {
+                crate::denoiser::config::grid_side(config.tokens).unwrap_or(1)
+            } else {
+                1
+            },
+            patch: config.patch,
         }
     }
 
@@ -134,14 +145,18 @@ impl Denoiser {
         if let (Some(emb), Some(c)) = (&self.class_embedding, class) {
             t = t + emb.forward(c.unsqueeze_dim::<2>(1)).squeeze_dim(1);
         }
-        let mut h = self.input.forward(x);
+        let mut h = self.input.forward(to_patches(x, self.grid, self.patch));
         if let Some(p) = &self.positions {
             h = h + p.val().unsqueeze_dim::<3>(0);
         }
         for block in &self.blocks {
             h = block.forward(h, t.clone());
         }
-        self.output.forward(self.out_norm.forward(h))
+        from_patches(
+            self.output.forward(self.out_norm.forward(h)),
+            self.grid,
+            self.patch,
+        )
     }
 
     /// The preconditioned noise prediction at noise levels `sigma` `[B]`.

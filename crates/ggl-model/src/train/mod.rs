@@ -2,13 +2,16 @@
 
 pub mod checkpoint;
 pub mod data;
+mod latent_cache;
 pub mod log;
 mod prior;
+mod prior_eval;
 mod schedule;
 mod session;
 mod vae;
 
 pub use prior::{TrainPriorConfig, train_prior};
+pub use prior_eval::{SigmaLoss, SigmaLossConfig, prior_sigma_losses};
 pub use schedule::{LrDecay, LrSchedule};
 pub use vae::{TrainVaeConfig, train_vae};
 

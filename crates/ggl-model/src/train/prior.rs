@@ -11,10 +11,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::denoiser::{Denoiser, DenoiserConfig};
 use crate::run::{load_run, write_config};
-use crate::train::data::{BatchConfig, ShapeSet, draw_input};
+use crate::train::data::ShapeSet;
+use crate::train::latent_cache::LatentCache;
 use crate::train::session::{LoopSettings, open_run, run_steps, single_graph};
 use crate::train::{StepReport, TrainSummary};
-use crate::vae::fps_queries;
 use crate::vae::{Vae, VaeArchitecture, VaeConfig};
 use crate::{ModelError, Result};
 
@@ -68,84 +68,6 @@ impl Default for TrainPriorConfig {
 }
 
 const COLUMNS: [&str; 2] = ["loss", "seconds"];
-
-/// The posterior of every training shape under `encodings` different input draws, computed
-/// once before training (the encoder is frozen, so re-encoding at every step would only
-/// repeat the same work): means and standard deviations, flat `[entries * M * C]`.
-struct LatentCache {
-    mean: Vec<f32>,
-    std: Vec<f32>,
-    class: Vec<i64>,
-    len: usize,
-}
-
-impl LatentCache {
-    #[allow(clippy::too_many_arguments)]
-    fn encode(
-        vae: &Vae,
-        vc: &VaeConfig,
-        set: &ShapeSet,
-        encodings: usize,
-        input_points: usize,
-        seed: u64,
-        device: &Device,
-    ) -> Result<Self> {
-        let cfg = BatchConfig {
-            input_points,
-            ..Default::default()
-        };
-        let entries: Vec<(usize, usize)> = (0..set.samples.len())
-            .flat_map(|i| (0..encodings.max(1)).map(move |j| (i, j)))
-            .collect();
-        let (mut mean, mut std, mut class) = (Vec::new(), Vec::new(), Vec::new());
-        for chunk in entries.chunks(16) {
-            let (mut input, mut queries) = (Vec::new(), Vec::new());
-            for &(i, j) in chunk {
-                let mut rng = seeded(derive_seed(seed, &format!("prior-encoding-{i}-{j}")));
-                let pts = draw_input(&set.samples[i], &cfg, false, &mut rng);
-                queries.extend(fps_queries(&pts, vc.tokens)?);
-                input.extend(pts.iter().flat_map(|p| [p.x, p.y, p.z]));
-                class.push(set.class_of[i] as i64);
-            }
-            let n = chunk.len();
-            let t3 = |v: Vec<f32>, k: usize| {
-                Tensor::<3>::from_data(TensorData::new(v, [n, k, 3]), device)
-            };
-            let post = vae.encode(t3(input, input_points), t3(queries, vc.tokens));
-            let vec = |t: Tensor<3>| {
-                t.into_data()
-                    .try_to_vec::<f32>()
-                    .map_err(|e| ModelError::Invalid(format!("{e:?}")))
-            };
-            mean.extend(vec(post.mean)?);
-            std.extend(vec(post.log_var.mul_scalar(0.5).exp())?);
-        }
-        Ok(LatentCache {
-            mean,
-            std,
-            class,
-            len: vc.latent_len(),
-        })
-    }
-
-    fn entries(&self) -> usize {
-        self.class.len()
-    }
-
-    /// A posterior sample of entry `e`, with its class.
-    fn sample<R: rand::Rng + ?Sized>(&self, e: usize, rng: &mut R) -> (Vec<f32>, i64) {
-        let r = e * self.len..(e + 1) * self.len;
-        let z = self.mean[r.clone()]
-            .iter()
-            .zip(&self.std[r])
-            .map(|(m, s)| {
-                let n: f32 = StandardNormal.sample(rng);
-                m + s * n
-            })
-            .collect();
-        (z, self.class[e])
-    }
-}
 
 /// Train a denoiser on latents of the VAE in `vae_run`, encoding the shapes under `data`,
 /// into the run folder `out`. `device` must have autodiff (the VAE runs without it).

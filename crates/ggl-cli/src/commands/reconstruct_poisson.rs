@@ -1,0 +1,69 @@
+//! `ggl reconstruct --sampler poisson`: screened Poisson reconstruction, no learned model.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use ggl_core::io::{read_point_cloud, write_json_atomically, write_mesh};
+use ggl_core::surface::{PoissonConfig, poisson_reconstruct};
+use serde_json::json;
+
+use crate::cli::ReconstructArgs;
+use crate::commands::reconstruct::write_preview;
+
+pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    if !ggl_core::io::is_mesh_file(&args.output) {
+        anyhow::bail!(
+            "{}: the output must be a .ply or .obj mesh",
+            args.output.display()
+        );
+    }
+    if args.samples != 1 {
+        anyhow::bail!("--samples applies to the learned samplers only: Poisson has one answer");
+    }
+    let config = PoissonConfig {
+        depth: args.poisson_depth,
+        screening: args.poisson_screening,
+        neighbors: args.poisson_neighbors,
+        trim_quantile: args.poisson_trim,
+        use_input_normals: !args.poisson_estimate_normals,
+        ..Default::default()
+    };
+    config.validate()?;
+    let cloud = read_point_cloud(&args.input)?;
+    let (mesh, report) = poisson_reconstruct(&cloud, &config)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+    write_mesh(&args.output, &mesh)?;
+    if let Some(path) = &args.preview {
+        write_preview(path, &cloud, "poisson", &mesh)?;
+    }
+    let total = started.elapsed().as_secs_f64();
+    if let Some(path) = &args.json {
+        let out = json!({
+            "input": args.input,
+            "output": args.output,
+            "sampler": "poisson",
+            "points": cloud.len(),
+            "settings": config,
+            "report": report,
+            "vertices": mesh.vertices.len(),
+            "triangles": mesh.triangles.len(),
+            "total_seconds": total,
+        });
+        write_json_atomically(path, &out)?;
+    }
+    println!(
+        "wrote {} ({} vertices, {} triangles) in {:.2} s by screened Poisson (depth {}, {} normals)",
+        args.output.display(),
+        mesh.vertices.len(),
+        mesh.triangles.len(),
+        total,
+        config.depth,
+        if report.estimated_normals {
+            "estimated"
+        } else {
+            "the input's"
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,159 @@
+//! Screened Poisson reconstruction and normal estimation against analytic shapes.
+
+use ggl_core::PointCloud;
+use ggl_core::math::{Point3, Real, Vector3};
+use ggl_core::surface::normals::{estimate_normals, knn_graph, orient_normals};
+use ggl_core::surface::{PoissonConfig, poisson_reconstruct};
+
+/// `n` points spread evenly over a sphere of radius `r` (a Fibonacci lattice).
+fn sphere_points(n: usize, r: Real) -> Vec<Point3> {
+    let golden = std::f32::consts::PI * (3.0 - (5.0 as Real).sqrt());
+    (0..n)
+        .map(|i| {
+            let y = 1.0 - 2.0 * (i as Real + 0.5) / n as Real;
+            let rho = (1.0 - y * y).sqrt();
+            let t = golden * i as Real;
+            Point3::new(r * rho * t.cos(), r * y, r * rho * t.sin() + 0.1)
+        })
+        .collect()
+}
+
+fn config(depth: usize) -> PoissonConfig {
+    PoissonConfig {
+        depth,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn estimated_normals_of_a_sphere_are_normal_and_point_outward() {
+    let pts = sphere_points(3000, 0.5);
+    let graph = knn_graph(&pts, 20).unwrap();
+    let mut normals = estimate_normals(&pts, &graph);
+    orient_normals(&pts, &mut normals, &graph);
+    let centre = Vector3::new(0.0, 0.0, 0.1);
+    let worst = pts
+        .iter()
+        .zip(&normals)
+        .map(|(p, n)| n.dot(&(p.coords - centre).normalize()))
+        .fold(1.0, Real::min);
+    assert!(
+        worst > 0.99,
+        "least agreement with the outward normal {worst}"
+    );
+}
+
+#[test]
+fn poisson_of_a_sampled_sphere_is_a_closed_sphere_without_with_and_with_inverted_normals() {
+    let pts = sphere_points(4000, 0.5);
+    let centre = Vector3::new(0.0, 0.0, 0.1);
+    let normals: Vec<Vector3> = pts
+        .iter()
+        .map(|p| (p.coords - centre).normalize())
+        .collect();
+    let inward: Vec<Vector3> = normals.iter().map(|n| -n).collect();
+    for (cloud, flipped) in [
+        (PointCloud::new(pts.clone(), None).unwrap(), false),
+        (PointCloud::new(pts.clone(), Some(normals)).unwrap(), false),
+        // Inward normals on the whole: the far field tells, and the surface comes out the same.
+        (PointCloud::new(pts.clone(), Some(inward)).unwrap(), true),
+    ] {
+        let (mesh, report) = poisson_reconstruct(&cloud, &config(6)).unwrap();
+        assert_eq!(report.estimated_normals, cloud.normals.is_none());
+        assert_eq!(report.flipped, flipped);
+        assert!(mesh.welded().edge_report().is_closed(), "watertight");
+        assert_eq!(mesh.welded().connected_components(), 1);
+        let err: Vec<Real> = mesh
+            .vertices
+            .iter()
+            .map(|v| ((v.coords - centre).norm() - 0.5).abs())
+            .collect();
+        let mean = err.iter().sum::<Real>() / err.len() as Real;
+        let max = err.iter().copied().fold(0.0, Real::max);
+        // Depth 6 over a box of 1.1: cells of 0.017.
+        assert!(
+            mean < 0.006 && max < 0.02,
+            "radius error mean {mean}, max {max}"
+        );
+        // Outward: the enclosed volume (divergence theorem) is positive, about 4/3 pi r^3.
+        let volume: Real = mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| mesh.vertices[i as usize].coords - centre);
+                a.dot(&b.cross(&c)) / 6.0
+            })
+            .sum();
+        let exact = 4.0 / 3.0 * std::f32::consts::PI * 0.125;
+        assert!(
+            (volume / exact - 1.0).abs() < 0.05,
+            "volume {volume} of {exact}"
+        );
+    }
+}
+
+#[test]
+fn trimming_removes_the_surface_far_from_a_half_sphere_and_keeps_the_rest() {
+    // The upper half of a sphere: Poisson closes it below, where no point supports the
+    // surface; trimming the low-density vertices takes that part away.
+    let pts: Vec<Point3> = sphere_points(6000, 0.5)
+        .into_iter()
+        .filter(|p| p.y > 0.0)
+        .collect();
+    let cloud = PointCloud::new(pts.clone(), None).unwrap();
+    let (whole, _) = poisson_reconstruct(&cloud, &config(6)).unwrap();
+    let trimmed_config = PoissonConfig {
+        trim_quantile: 0.4,
+        ..config(6)
+    };
+    let (trimmed, report) = poisson_reconstruct(&cloud, &trimmed_config).unwrap();
+    assert!(report.trimmed_vertices > 0);
+    assert!(trimmed.vertices.len() < whole.vertices.len());
+    let count = |m: &ggl_core::TriMesh, f: &dyn Fn(Real) -> bool| {
+        m.vertices.iter().filter(|v| f(v.y)).count()
+    };
+    let (low, high) = (|y: Real| y < -0.2, |y: Real| y > 0.05);
+    let (lw, lt) = (count(&whole, &low), count(&trimmed, &low));
+    let (hw, ht) = (count(&whole, &high), count(&trimmed, &high));
+    assert!(lt * 10 < lw, "unsupported part: {lt} of {lw} vertices left");
+    assert!(
+        ht * 100 > hw * 95,
+        "supported part: {ht} of {hw} vertices left"
+    );
+}
+
+#[test]
+fn the_same_cloud_gives_the_same_mesh() {
+    let cloud = PointCloud::new(sphere_points(2000, 0.4), None).unwrap();
+    let (a, _) = poisson_reconstruct(&cloud, &config(5)).unwrap();
+    let (b, _) = poisson_reconstruct(&cloud, &config(5)).unwrap();
+    assert_eq!(a.vertices, b.vertices);
+    assert_eq!(a.triangles, b.triangles);
+}
+
+#[test]
+fn clouds_that_carry_no_surface_are_refused_with_the_reason() {
+    let line: Vec<Point3> = (0..100)
+        .map(|i| Point3::new(i as Real * 0.01, 0.0, 0.0))
+        .collect();
+    let plane: Vec<Point3> = (0..400)
+        .map(|i| Point3::new((i % 20) as Real * 0.05, (i / 20) as Real * 0.05, 0.3))
+        .collect();
+    let same = vec![Point3::new(0.1, 0.2, 0.3); 100];
+    let few = sphere_points(20, 0.5);
+    for (pts, reason) in [
+        (line, "line"),
+        (plane, "plane"),
+        (same, "same point"),
+        (few, "at least"),
+    ] {
+        let cloud = PointCloud::new(pts, None).unwrap();
+        let err = poisson_reconstruct(&cloud, &config(5)).unwrap_err();
+        assert!(err.to_string().contains(reason), "{reason}: {err}");
+    }
+    let bad = PoissonConfig {
+        depth: 12,
+        ..Default::default()
+    };
+    assert!(bad.validate().unwrap_err().to_string().contains("depth"));
+}
