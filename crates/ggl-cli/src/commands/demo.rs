@@ -3,7 +3,7 @@ use std::time::Instant;
 
 use ggl_core::io::{Shape, write_json_atomically, write_mesh, write_point_cloud};
 use ggl_core::metrics::{MetricsConfig, evaluate_shapes};
-use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
+use ggl_core::render::{Drawable, Panel};
 use ggl_core::rng::derive_seed;
 use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
@@ -12,7 +12,7 @@ use ggl_model::settings::{Overrides, SamplerKind, paper_config};
 use serde_json::json;
 
 use crate::cli::DemoArgs;
-use crate::commands::reconstruct::model;
+use crate::commands::reconstruct::{model, write_panels};
 use crate::progress::{show_step, steps_bar};
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
@@ -95,15 +95,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
             items: vec![Drawable::Mesh(&shape.mesh, [140, 190, 140])],
         },
     ];
-    render_panels(
-        &panels,
-        &RenderConfig {
-            size: 320,
-            views: 2,
-            ..Default::default()
-        },
-    )
-    .write_png(&o("demo.png"))?;
+    write_panels(&o("demo.png"), &panels)?;
     let total = started.elapsed().as_secs_f64();
     let report = json!({
         "shape": key.id(),

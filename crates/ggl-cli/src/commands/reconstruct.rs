@@ -83,8 +83,14 @@ pub(crate) fn write_preview(
             items: vec![Drawable::Mesh(mesh, [150, 175, 210])],
         },
     ];
+    write_panels(path, &panels)
+}
+
+/// Panels side by side, two views each, 320 pixels a view, into the PNG at `path`: the
+/// pictures of `--preview` and of `ggl demo`.
+pub(crate) fn write_panels(path: &Path, panels: &[Panel]) -> anyhow::Result<()> {
     render_panels(
-        &panels,
+        panels,
         &RenderConfig {
             size: 320,
             views: 2,
