@@ -63,6 +63,7 @@ fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
         resolution: 24,
         encoder_points: Some(2048),
         frame: InputFrame::Auto,
+        partial: false,
         smooth_iterations: 0,
     };
     let u0 = initial_latent(
@@ -170,6 +171,18 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
     );
     let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(r["seed"], 0);
+    // A complete cloud far from the origin: the auto frame centres it on its box.
+    assert_eq!(r["settings"]["frame"], "auto");
+    assert_eq!(r["settings"]["partial"], false);
+    let points = ggl_core::io::read_point_cloud(&scan).unwrap().points;
+    let (lo, hi) = points.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+        (lo.min(p.x), hi.max(p.x))
+    });
+    let centre = r["frame"]["center"][0].as_f64().unwrap() as f32;
+    assert!(
+        (centre - 0.5 * (lo + hi)).abs() < 1e-4,
+        "frame centre x {centre}, box {lo}..{hi}"
+    );
     assert_eq!(r["settings"]["sampler"]["name"], "gg-langevin");
     assert_eq!(r["settings"]["sampler"]["schedule"]["kind"], "constant");
     assert_eq!(r["settings"]["sampler"]["steps"], 4);
@@ -299,6 +312,8 @@ fn reconstruct_rejects_bad_clouds_and_models_and_writes_nothing() {
         &["--sampler", "map", "--final-denoise"],
     );
     assert_clean_failure(&out, &stderr, "gg-langevin sampler only");
+    let (out, _, stderr) = reconstruct(&cloud, &out_mesh, &m, &["--frame", "sideways"]);
+    assert_clean_failure(&out, &stderr, "sideways");
     assert!(!out_mesh.exists());
 }
 

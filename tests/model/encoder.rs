@@ -36,6 +36,7 @@ fn config(encoder_points: Option<usize>) -> ReconstructConfig {
         resolution: 24,
         encoder_points,
         frame: InputFrame::Auto,
+        partial: false,
         smooth_iterations: 0,
     }
 }

@@ -185,6 +185,7 @@ fn a_model_folder_without_a_prior_serves_the_encoder_only() {
         resolution: 16,
         encoder_points: Some(256),
         frame: InputFrame::Auto,
+        partial: false,
         smooth_iterations: 0,
     };
     let err = reconstruct(&model, &cloud, &rc, 0, &mut |_| {})

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// ggl: complete 3D surfaces from sparse, noisy or incomplete point clouds, by
 /// geometry-guided Langevin dynamics in the latent space of a shape VAE.
@@ -358,9 +358,12 @@ pub struct ReconstructArgs {
     /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// auto, max-norm (the paper's: scale by the largest point norm) or unit-sphere.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "max-norm", "unit-sphere"])]
-    pub frame: String,
+    /// How the cloud is brought into the model's box: object (the paper's: scale by the
+    /// largest point norm about the cloud's own origin), world (centre on the bounding box;
+    /// an incomplete scan is scaled to radius 0.5 so that its completion fits), or auto
+    /// (object when the cloud looks centred on its origin).
+    #[arg(long, value_enum, default_value_t = FrameArg::Auto)]
+    pub frame: FrameArg,
     /// Write a JSON report: settings, seed, loss trace, timings.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -476,4 +479,27 @@ pub struct DemoArgs {
     /// Model folder with vae/ and prior/ run folders (default: the model built into ggl).
     #[arg(long)]
     pub model: Option<PathBuf>,
+}
+
+/// The choices of `--frame` ([`ggl_model::reconstruct::InputFrame`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FrameArg {
+    /// Object when the cloud looks centred on its origin, world otherwise.
+    Auto,
+    /// Scale by the largest point norm about the cloud's own origin (the paper's).
+    #[value(alias = "max-norm")]
+    Object,
+    /// Centre on the bounding box (a cloud in an arbitrary world frame).
+    #[value(alias = "unit-sphere")]
+    World,
+}
+
+impl From<FrameArg> for ggl_model::reconstruct::InputFrame {
+    fn from(f: FrameArg) -> Self {
+        match f {
+            FrameArg::Auto => Self::Auto,
+            FrameArg::Object => Self::Object,
+            FrameArg::World => Self::World,
+        }
+    }
 }

@@ -43,19 +43,42 @@ pub enum Sampler {
     Encoder,
 }
 
-/// How the input is brought into the unit-sphere frame.
+/// How the input is brought into the model's frame, the box `[-1, 1]^3` in which the model
+/// encodes, decodes and meshes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum InputFrame {
-    /// Scale by the largest point norm only (the paper's protocol, for scans already centred
-    /// in their object's frame) when the cloud's box centre is near the origin; otherwise
-    /// centre on the box first.
+    /// [`InputFrame::Object`] when the cloud looks centred on its object, otherwise
+    /// [`InputFrame::World`]. A complete cloud counts as centred when its bounding-box centre
+    /// lies within a quarter of its largest point norm of the origin; a partial one
+    /// ([`ReconstructConfig::partial`]), whose box centre a cut moves by up to half the
+    /// object's size, when the origin lies inside its bounding box grown on each side by
+    /// [`PARTIAL_BOX_MARGIN`] of the box's size.
     Auto,
-    /// Scale by the largest point norm only.
-    MaxNorm,
-    /// Centre on the bounding box, then scale by the largest distance.
-    UnitSphere,
+    /// The paper's convention, for a scan given in its object's frame: scale by the largest
+    /// point norm about the cloud's own origin, which stays the object's centre.
+    #[serde(alias = "max-norm")]
+    Object,
+    /// For a cloud in an arbitrary world frame: centre on its bounding box and scale its
+    /// largest distance from that centre to 1, or for a partial cloud to
+    /// [`WORLD_PARTIAL_RADIUS`], so that the part that was not scanned still fits the box.
+    #[serde(alias = "unit-sphere")]
+    World,
 }
+
+/// The radius that [`InputFrame::World`] gives a partial cloud about its box centre, so that
+/// the completion may reach twice as far from that centre as the scan does. On the four
+/// categories' test shapes cut in half through their centre along each axis (24 cuts,
+/// `tests/model/frame.rs`), the whole shape then stays inside `[-1, 1]^3` wherever the scan
+/// shows at least half of the object's span across the cut (22 of the 24); of the other two,
+/// the airplane's tail half without its wings reaches 1.42. A partial scan of an elongated
+/// object is best given in its object's frame.
+pub const WORLD_PARTIAL_RADIUS: Real = 0.5;
+
+/// How far beyond its bounding box, as a fraction of the box's size per axis, the origin may
+/// lie for [`InputFrame::Auto`] to keep a partial cloud's own origin: a cut through the
+/// object's centre leaves that centre on the box's face.
+pub const PARTIAL_BOX_MARGIN: Real = 0.25;
 
 /// Everything a reconstruction needs besides the model and the cloud.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -76,6 +99,10 @@ pub struct ReconstructConfig {
     pub encoder_points: Option<usize>,
     /// How the input is normalised.
     pub frame: InputFrame,
+    /// The cloud covers only part of the shape (the incomplete setting): the frame leaves
+    /// room for the completion ([`InputFrame`]).
+    #[serde(default)]
+    pub partial: bool,
     /// Taubin smoothing iterations of the mesh (0: the marching-cubes mesh as is, the paper's).
     #[serde(default)]
     pub smooth_iterations: usize,
@@ -179,17 +206,37 @@ fn check_pair(vc: &VaeConfig, dc: &DenoiserConfig, what: &str) -> Result<()> {
     Ok(())
 }
 
-/// The frame of a cloud: see [`InputFrame`].
-pub fn input_frame(points: &[Point3], frame: InputFrame) -> Result<Normalization> {
+/// The frame of a cloud, complete or `partial`: see [`InputFrame`].
+pub fn input_frame(points: &[Point3], frame: InputFrame, partial: bool) -> Result<Normalization> {
     let none = || ModelError::Invalid("the point cloud is empty or all its points coincide".into());
-    let unit = Normalization::unit_sphere(points).ok_or_else(none)?;
-    let max = Normalization::max_norm(points).ok_or_else(none)?;
+    let mut world = Normalization::unit_sphere(points).ok_or_else(none)?;
+    let object = Normalization::max_norm(points).ok_or_else(none)?;
+    let centred = if partial {
+        let (lo, hi) = bounding_box(points);
+        let margin = (hi - lo) * PARTIAL_BOX_MARGIN;
+        (0..3).all(|a| lo[a] - margin[a] <= 0.0 && 0.0 <= hi[a] + margin[a])
+    } else {
+        world.center.norm() <= 0.25 * object.scale
+    };
+    if partial {
+        world.scale /= WORLD_PARTIAL_RADIUS;
+    }
     Ok(match frame {
-        InputFrame::MaxNorm => max,
-        InputFrame::UnitSphere => unit,
-        InputFrame::Auto if unit.center.norm() <= 0.25 * max.scale => max,
-        InputFrame::Auto => unit,
+        InputFrame::Object => object,
+        InputFrame::World => world,
+        InputFrame::Auto if centred => object,
+        InputFrame::Auto => world,
     })
+}
+
+fn bounding_box(points: &[Point3]) -> (ggl_core::math::Vector3, ggl_core::math::Vector3) {
+    let mut lo = points[0].coords;
+    let mut hi = lo;
+    for p in points {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    (lo, hi)
 }
 
 /// The start of a reconstruction, as [`reconstruct`] draws it for sample `k`.
@@ -220,7 +267,7 @@ pub fn initial_latent(
             cloud.len()
         )));
     }
-    let frame = input_frame(&cloud.points, config.frame)?;
+    let frame = input_frame(&cloud.points, config.frame, config.partial)?;
     let scan: Vec<Point3> = cloud
         .points
         .iter()

@@ -118,7 +118,8 @@ fn check(name: &str, v: Option<f32>, positive: bool) -> Result<()> {
 }
 
 /// The paper's settings of `kind` for `mode`, with `o` applied. Seed, samples, resolution and
-/// frame take their defaults (0, 1, 256, auto).
+/// frame take their defaults (0, 1, 256, auto); an incomplete scan is
+/// [`ReconstructConfig::partial`].
 pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<ReconstructConfig> {
     if o.steps == Some(0) {
         return Err(ModelError::Invalid("steps must be at least 1".into()));
@@ -190,6 +191,7 @@ pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<
         resolution: 256,
         encoder_points: None,
         frame: InputFrame::Auto,
+        partial: incomplete,
         smooth_iterations: o.smooth,
     })
 }

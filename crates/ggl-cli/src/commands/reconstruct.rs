@@ -11,7 +11,7 @@ use ggl_model::default_model;
 use ggl_model::device::autodiff_device;
 use ggl_model::latent::LatentModel;
 use ggl_model::reconstruct::{
-    InputFrame, ReconstructConfig, input_frame, load_model, reconstruct, vertex_spread,
+    ReconstructConfig, input_frame, load_model, reconstruct, vertex_spread,
 };
 use ggl_model::settings::{Overrides, ScanMode, paper_config};
 use serde_json::json;
@@ -49,11 +49,7 @@ fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
     cfg.seed = args.seed;
     cfg.samples = args.samples;
     cfg.resolution = args.resolution;
-    cfg.frame = match args.frame.as_str() {
-        "max-norm" => InputFrame::MaxNorm,
-        "unit-sphere" => InputFrame::UnitSphere,
-        _ => InputFrame::Auto,
-    };
+    cfg.frame = args.frame.into();
     Ok(cfg)
 }
 
@@ -121,7 +117,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     }
     let cloud = read_point_cloud(&args.input)?;
     let model = model(args.model.as_deref())?;
-    let frame = input_frame(&cloud.points, cfg.frame)
+    let frame = input_frame(&cloud.points, cfg.frame, cfg.partial)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
     let mut results = Vec::new();
     for k in 0..cfg.samples {
