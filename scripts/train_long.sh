@@ -8,6 +8,11 @@
 #   scripts/train_long.sh eval    measure the current checkpoint once on the held-out shapes
 #   scripts/train_long.sh save    copy the latest checkpoint (weights, optimiser state, step),
 #                                 the configs and the logs into training/vae/, to be committed
+#   scripts/train_long.sh prior   train the prior (configs/long-prior.json) on the latents of the
+#                                 latest checkpoint, copied into runs/long/final/vae, and measure
+#                                 its loss per sigma on the held-out shapes
+#   scripts/train_long.sh install make runs/long/final the model built into ggl
+#                                 (crates/ggl-model/models/default/{vae,prior}; rebuild after)
 #
 # Run from the repository root after `cargo build --release -p ggl-cli`; the training itself is
 # meant for `nohup scripts/train_long.sh train > runs/long/train.log 2>&1 &`. Killing it at any
@@ -121,10 +126,50 @@ train() {
   wait $trainer
 }
 
+PRIOR_CONFIG=${PRIOR_CONFIG:-configs/long-prior.json}
+FINAL="$WORK/final"
+BUILT_IN=${BUILT_IN:-crates/ggl-model/models/default}
+
+prior() {
+  data
+  for c in chair table airplane car; do
+    [ "$(ls "$WORK/test-prepared/$c"/*.npz 2>/dev/null | wc -l)" = \
+      "$(ls "$WORK/test/$c"/*.ply | wc -l)" ] ||
+      "$GGL" data prepare --meshes "$WORK/test/$c" --out "$WORK/test-prepared/$c" \
+        --surface 16384 --volume 16384 --near 16384 --near-std "$NEAR_STD"
+  done
+  if [ ! -f "$FINAL/vae/model.bpk" ]; then
+    copy_checkpoint "$RUN" "$WORK/final-checkpoint"
+    mkdir -p "$FINAL/vae"
+    cp "$RUN"/{config.json,train.json} "$FINAL/vae/"
+    cp "$WORK/final-checkpoint/model.bpk" "$FINAL/vae/"
+    cp "$WORK/final-checkpoint/state.json" "$FINAL/vae/checkpoint-state.json"
+  fi
+  local resume=()
+  [ -f "$FINAL/prior/checkpoint/state.json" ] && resume=(--resume)
+  "$GGL" train prior --vae "$FINAL/vae" --data "$WORK/prepared" --out "$FINAL/prior" \
+    --config "$PRIOR_CONFIG" --held-out "$WORK/test-prepared" "${resume[@]}"
+}
+
+install() {
+  for part in vae prior; do
+    [ -f "$FINAL/$part/model.bpk" ] || { echo "no $FINAL/$part/model.bpk" >&2; return 1; }
+  done
+  rm -rf "$BUILT_IN.tmp" && mkdir -p "$BUILT_IN.tmp"/{vae,prior}
+  cp "$FINAL"/vae/{config.json,train.json,model.bpk} "$BUILT_IN.tmp/vae/"
+  cp "$RUN/loss.png" "$BUILT_IN.tmp/vae/"
+  cp "$FINAL"/prior/{config.json,train.json,model.bpk,loss.csv,loss.png,sigma_loss.json} \
+    "$BUILT_IN.tmp/prior/"
+  rm -rf "$BUILT_IN" && mv "$BUILT_IN.tmp" "$BUILT_IN"
+  echo "installed $FINAL as the built-in model in $BUILT_IN"
+}
+
 case "${1:-}" in
   data) data ;;
   train) train ;;
   eval) evaluate ;;
   save) save ;;
-  *) sed -n 2,19p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+  prior) prior ;;
+  install) install ;;
+  *) sed -n 2,24p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
 esac

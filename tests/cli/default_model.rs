@@ -10,7 +10,7 @@ use ggl_core::rng::seeded;
 use ggl_core::sampling::sample_surface;
 use serde_json::Value;
 
-use crate::{assert_clean_failure, ggl, run};
+use crate::{assert_clean_failure, ggl, repo_file, run};
 
 fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -297,4 +297,84 @@ fn bench_tabulates_resumes_and_reads_the_authors_layout() {
         .arg("--out")
         .arg(&out2));
     assert_clean_failure(&o, &stderr, "datalist.json");
+}
+
+/// `ggl bench` on a folder of the user's own meshes, in any frame and scale, with the
+/// model-free screened Poisson row.
+#[test]
+fn bench_runs_poisson_on_a_folder_of_meshes() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("meshes");
+    std::fs::create_dir_all(data.join("parts")).unwrap();
+    std::fs::copy(repo_file("assets/meshes/torus.ply"), data.join("torus.ply")).unwrap();
+    // The same torus, moved and enlarged, in a subfolder: its own category, the same numbers.
+    let mut big = read_mesh(&repo_file("assets/meshes/torus.ply")).unwrap();
+    for v in &mut big.vertices {
+        *v = *v * 40.0 + nalgebra::Vector3::new(100.0, -20.0, 3.0);
+    }
+    ggl_core::io::write_mesh(&data.join("parts/torus-big.ply"), &big).unwrap();
+    std::fs::copy(
+        repo_file("assets/meshes/rounded_box.ply"),
+        data.join("parts/box.ply"),
+    )
+    .unwrap();
+    std::fs::write(data.join("notes.txt"), "not a mesh").unwrap();
+    let out = dir.path().join("bench");
+    let (o, _, stderr) = run(ggl()
+        .args([
+            "bench",
+            "--samplers",
+            "poisson,sphere",
+            "--per-category",
+            "0",
+            "--resolution",
+            "32",
+            "--pictures",
+            "0",
+            "--data",
+        ])
+        .arg(&data)
+        .arg("--out")
+        .arg(&out));
+    assert!(o.status.success(), "{stderr}");
+    let doc = json(&out.join("sparse/bench.json"));
+    assert_eq!(doc["data_layout"], "meshes");
+    let cases = doc["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 6);
+    let cd = |id: &str, method: &str| {
+        let c = cases
+            .iter()
+            .find(|c| c["id"] == id && c["method"] == method)
+            .unwrap_or_else(|| panic!("no case {id} {method}"));
+        assert!(c["error"].is_null(), "{c}");
+        c["cd_x100"].as_f64().unwrap()
+    };
+    for id in ["torus", "torus-big", "box"] {
+        assert!(
+            cd(id, "poisson") < 0.5 * cd(id, "sphere"),
+            "{id}: poisson {} against the sphere's {}",
+            cd(id, "poisson"),
+            cd(id, "sphere")
+        );
+    }
+    assert_eq!(
+        cases.iter().find(|c| c["id"] == "torus-big").unwrap()["category"],
+        "parts"
+    );
+    // In the unit sphere before scanning: the moved, enlarged torus scores like the original.
+    let (a, b) = (cd("torus", "poisson"), cd("torus-big", "poisson"));
+    assert!((a - b).abs() < 0.25 * a, "torus {a}, enlarged {b}");
+
+    // Two meshes with one name are refused, naming both.
+    std::fs::copy(
+        repo_file("assets/meshes/torus.ply"),
+        data.join("parts/torus.ply"),
+    )
+    .unwrap();
+    let (o, _, stderr) = run(ggl()
+        .args(["bench", "--samplers", "poisson", "--data"])
+        .arg(&data)
+        .arg("--out")
+        .arg(dir.path().join("bench3")));
+    assert_clean_failure(&o, &stderr, "ids must be unique");
 }

@@ -402,14 +402,17 @@ pub struct SampleArgs {
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Test shapes: a `ggl data synth --split test` folder (index.json), or the paper's
-    /// benchmark layout (datalist.json, scans/<id>.npy, gt_points/<id>.npz).
+    /// Test shapes: a `ggl data synth --split test` folder (index.json), the paper's
+    /// benchmark layout (datalist.json, scans/<id>.npy, gt_points/<id>.npz), or any folder of
+    /// meshes (PLY, OBJ; a subfolder's name is its meshes' category), each brought into the
+    /// unit sphere before it is scanned.
     #[arg(long)]
     pub data: PathBuf,
     /// sparse, incomplete, or clean (dense clean surface samples: the VAE's own quality).
     #[arg(long, default_value = "sparse", value_parser = ["sparse", "incomplete", "clean"])]
     pub mode: String,
-    /// Comma-separated: gg-langevin, map, dps, daps, encoder, and sphere (a trivial reference).
+    /// Comma-separated: gg-langevin, map, dps, daps, encoder; poisson (screened Poisson with
+    /// normals from the points, no model); sphere (a trivial reference).
     #[arg(long, default_value = "encoder,map,dps,daps,gg-langevin")]
     pub samplers: String,
     /// Shapes per category (the first in id order; 0: all).

@@ -1,9 +1,10 @@
 //! The shapes of a benchmark: ggl's own test split (`ggl data synth --split test`, scanned
-//! here), or the layout in which the paper's authors published theirs (scans given).
+//! here), any folder of meshes (scanned here), or the layout in which the paper's authors
+//! published theirs (scans given).
 
 use std::path::{Path, PathBuf};
 
-use ggl_core::io::{read_mesh, read_point_cloud};
+use ggl_core::io::{is_mesh_file, read_mesh, read_point_cloud};
 use ggl_core::{PointCloud, TriMesh};
 use serde_json::Value;
 
@@ -41,6 +42,12 @@ pub enum Layout {
     /// `datalist.json` (`model_id`, `class_id`), `scans/<model_id>.npy`,
     /// `gt_points/<model_id>.npz` (`points`, `normals`).
     Authors,
+    /// A folder of meshes (PLY, OBJ) in any frame and scale, and its subfolders one level
+    /// deep: a mesh's category is its subfolder's name (`mesh` at the top), its id the file
+    /// stem. Each mesh is brought into the unit sphere first (centred on its bounding box,
+    /// its farthest vertex at 1), as ggl's own shapes are, so that the Chamfer distances of
+    /// different meshes are comparable.
+    Meshes,
 }
 
 /// ShapeNet synset ids of the paper's four categories.
@@ -153,8 +160,78 @@ pub fn load_shapes(dir: &Path, per_category: usize) -> Result<(Layout, Vec<Bench
             .collect::<Result<Vec<_>>>()?;
         return Ok((Layout::Authors, shapes));
     }
-    Err(invalid(
-        dir,
-        "neither index.json (ggl data synth) nor datalist.json (the paper's benchmark layout)",
-    ))
+    let entries = mesh_entries(dir)?;
+    if entries.is_empty() {
+        return Err(invalid(
+            dir,
+            "no index.json (ggl data synth), no datalist.json (the paper's benchmark layout) \
+             and no .ply or .obj mesh in it or its subfolders",
+        ));
+    }
+    let shapes = select(entries, per_category)
+        .into_iter()
+        .map(|(id, category, file)| {
+            let (mesh, _) = read_mesh(&file)?
+                .normalized()
+                .map_err(|e| invalid(&file, e))?;
+            Ok(BenchShape {
+                id,
+                category,
+                gt: GroundTruth::Mesh(mesh),
+                scan: None,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((Layout::Meshes, shapes))
+}
+
+/// The meshes of [`Layout::Meshes`]: `(id, category, path)`, ids unique.
+fn mesh_entries(dir: &Path) -> Result<Vec<(String, String, PathBuf)>> {
+    let list = |d: &Path| -> Result<Vec<PathBuf>> {
+        let mut paths: Vec<PathBuf> = std::fs::read_dir(d)
+            .map_err(|e| ModelError::Io {
+                path: d.into(),
+                source: e,
+            })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        paths.sort();
+        Ok(paths)
+    };
+    let mut entries: Vec<(String, String, PathBuf)> = Vec::new();
+    let mut add = |path: PathBuf, category: &str| -> Result<()> {
+        let id = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .ok_or_else(|| invalid(&path, "the file name is not UTF-8"))?
+            .to_string();
+        if let Some(other) = entries.iter().find(|e| e.0 == id) {
+            return Err(invalid(
+                &path,
+                format!(
+                    "its name is also {}'s: ids must be unique",
+                    other.2.display()
+                ),
+            ));
+        }
+        entries.push((id, category.to_string(), path));
+        Ok(())
+    };
+    for path in list(dir)? {
+        if path.is_dir() {
+            let category = path
+                .file_name()
+                .and_then(|s| s.to_str())
+                .unwrap_or("mesh")
+                .to_string();
+            for inner in list(&path)? {
+                if inner.is_file() && is_mesh_file(&inner) {
+                    add(inner, &category)?;
+                }
+            }
+        } else if is_mesh_file(&path) {
+            add(path, "mesh")?;
+        }
+    }
+    Ok(entries)
 }

@@ -22,6 +22,7 @@ use ggl_core::metrics::{chamfer, sample_for_metrics};
 use ggl_core::rng::{derive_seed, seeded};
 use ggl_core::sampling::sample_surface;
 use ggl_core::scan::{ScanConfig, scan_mesh};
+use ggl_core::surface::{PoissonConfig, poisson_reconstruct};
 use ggl_core::{Normalization, PointCloud, TriMesh};
 use serde::{Deserialize, Serialize};
 
@@ -73,6 +74,9 @@ pub enum Method {
     Sampler(SamplerKind),
     /// The sphere around the input's centre whose radius is the inputs' mean distance from it.
     Sphere,
+    /// Screened Poisson reconstruction with its default settings and normals estimated from
+    /// the points ([`ggl_core::surface::poisson_reconstruct`]): no learned model.
+    Poisson,
 }
 
 impl Method {
@@ -81,15 +85,16 @@ impl Method {
         match self {
             Method::Sampler(k) => k.name(),
             Method::Sphere => "sphere",
+            Method::Poisson => "poisson",
         }
     }
 
     /// Parse a name.
     pub fn parse(s: &str) -> Result<Self> {
-        if s == "sphere" {
-            Ok(Method::Sphere)
-        } else {
-            s.parse().map(Method::Sampler)
+        match s {
+            "sphere" => Ok(Method::Sphere),
+            "poisson" => Ok(Method::Poisson),
+            _ => s.parse().map(Method::Sampler),
         }
     }
 }
@@ -288,6 +293,7 @@ pub fn run_case(
     let what = format!("{} on {}", method.name(), shape.id);
     let mesh = catch_panic(&what, || match method {
         Method::Sphere => sphere(cloud, cfg.resolution),
+        Method::Poisson => Ok(poisson_reconstruct(cloud, &PoissonConfig::default())?.0),
         Method::Sampler(kind) => {
             // DPS's 500 steps are its noise schedule rather than a budget: keep them.
             let overrides = Overrides {
