@@ -70,6 +70,16 @@ fn train_vae_and_prior_write_run_folders_and_resume() {
         .arg(&prior_cfg));
     assert!(out.status.success(), "{stderr}");
     assert!(stdout.contains("trained the prior for 2 steps"), "{stdout}");
+    // What a config leaves out takes the defaults of a new run: the noise level embedded as
+    // ln(sigma) / 4 (a model folder's config without the field is an older model's, 1000), and
+    // the batch in two shards.
+    let read = |p: std::path::PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let prior = read(dir.path().join("prior/config.json"));
+    assert_eq!(prior["noise_scale"].as_f64(), Some(1.0), "{prior}");
+    assert_eq!(prior["width"], 32);
+    assert_eq!(read(vae.join("train.json"))["shards"], 2);
 }
 
 #[test]

@@ -11,31 +11,62 @@ use ggl_model::train::{
 };
 use ggl_model::vae::VaeConfig;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Deserialize;
 use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
 
 use crate::cli::{TrainPriorArgs, TrainVaeArgs};
 
-/// A `--config` file: both sections optional.
+/// A `--config` file: both sections optional, each naming only what differs from the
+/// defaults.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ConfigFile<M, T> {
+struct ConfigFile {
     #[serde(default)]
-    model: Option<M>,
+    model: Option<serde_json::Value>,
     #[serde(default)]
-    train: Option<T>,
+    train: Option<serde_json::Value>,
 }
 
-fn read<M: DeserializeOwned + Default, T: DeserializeOwned + Default>(
-    path: Option<&Path>,
-) -> anyhow::Result<(M, T)> {
+/// `section` laid over the defaults of `T`: a field the file leaves out takes the default of a
+/// new run (for the prior's `noise_scale`, 1; a model folder's config without it is an older
+/// model, and loads with that model's factor instead).
+fn over_defaults<T: DeserializeOwned + Default + Serialize>(
+    section: Option<serde_json::Value>,
+    path: &Path,
+    name: &str,
+) -> anyhow::Result<T> {
+    let Some(section) = section else {
+        return Ok(T::default());
+    };
+    let serde_json::Value::Object(fields) = section else {
+        anyhow::bail!(
+            "{}: invalid config: \"{name}\" must be an object",
+            path.display()
+        );
+    };
+    let mut merged = serde_json::to_value(T::default()).expect("serialisable");
+    let object = merged.as_object_mut().expect("a config is an object");
+    // Unknown names stay in, for the struct's parser to refuse.
+    object.extend(fields);
+    serde_json::from_value(merged)
+        .with_context(|| format!("{}: invalid config (\"{name}\")", path.display()))
+}
+
+fn read<M, T>(path: Option<&Path>) -> anyhow::Result<(M, T)>
+where
+    M: DeserializeOwned + Default + Serialize,
+    T: DeserializeOwned + Default + Serialize,
+{
     let Some(path) = path else {
         return Ok((M::default(), T::default()));
     };
     let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let c: ConfigFile<M, T> = serde_json::from_str(&text)
+    let c: ConfigFile = serde_json::from_str(&text)
         .with_context(|| format!("{}: invalid config", path.display()))?;
-    Ok((c.model.unwrap_or_default(), c.train.unwrap_or_default()))
+    Ok((
+        over_defaults(c.model, path, "model")?,
+        over_defaults(c.train, path, "train")?,
+    ))
 }
 
 fn bar(steps: usize) -> ProgressBar {
