@@ -369,12 +369,48 @@ fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
         .collect();
     write_point_cloud(&flat, &PointCloud::new(pts, None).unwrap()).unwrap();
     let bad = dir.path().join("bad.ply");
-    let (out, _, stderr) = run(ggl()
-        .args(["reconstruct", "--sampler", "poisson", "--input"])
-        .arg(&flat)
+    let refuse_flat = |sampler: &str| {
+        let (out, _, stderr) = run(ggl()
+            .args(["reconstruct", "--sampler", sampler, "--input"])
+            .arg(&flat)
+            .arg("--output")
+            .arg(&bad));
+        assert_clean_failure(&out, &stderr, "flat.xyz");
+        assert!(stderr.contains("plane"), "{sampler}: {stderr}");
+        assert!(!bad.exists());
+    };
+    refuse_flat("poisson");
+
+    // IGR, a network fitted to the scan alone (a few steps of a small one here: the file
+    // and its report, not the fit's quality, which BENCHMARKS.md measures).
+    let igr = dir.path().join("igr.ply");
+    let (out, stdout, stderr) = run(ggl()
+        .args([
+            "reconstruct",
+            "--sampler",
+            "igr",
+            "--steps",
+            "20",
+            "--igr-layers",
+            "2",
+            "--igr-width",
+            "32",
+            "--igr-points",
+            "256",
+            "--resolution",
+            "32",
+            "--input",
+        ])
+        .arg(&scan)
         .arg("--output")
-        .arg(&bad));
-    assert_clean_failure(&out, &stderr, "flat.xyz");
-    assert!(stderr.contains("plane"), "{stderr}");
-    assert!(!bad.exists());
+        .arg(&igr)
+        .arg("--json")
+        .arg(&report));
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("IGR fit"), "{stdout}");
+    assert!(!read_mesh(&igr).unwrap().triangles.is_empty());
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(r["settings"]["steps"], 20);
+    assert_eq!(r["settings"]["net"]["width"], 32);
+    refuse_flat("igr");
 }

@@ -2,6 +2,7 @@
 
 mod common;
 mod encoder;
+mod fit;
 mod frame;
 mod gradients;
 mod init_and_persistence;

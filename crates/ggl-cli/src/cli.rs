@@ -297,11 +297,26 @@ pub struct ReconstructArgs {
     /// (5000 steps, sigma 0.2 -> 0.02, lr 0.05, lambda 0.01) unless overridden.
     #[arg(long, default_value = "constant", value_parser = ["constant", "cosine"])]
     pub schedule: String,
-    /// gg-langevin, map, dps, daps or encoder (with the learned model), or poisson: screened
-    /// Poisson reconstruction with no model (normals estimated from the points and oriented
-    /// along a spanning tree unless the input has them; the --poisson-* options).
-    #[arg(long, default_value = "gg-langevin", value_parser = ["gg-langevin", "map", "dps", "daps", "encoder", "poisson"])]
+    /// gg-langevin, map, dps, daps or encoder (with the learned model); with no model: poisson,
+    /// screened Poisson reconstruction (normals estimated from the points and oriented along a
+    /// spanning tree unless the input has them; the --poisson-* options), or igr, a neural
+    /// signed distance fitted to the points alone (IGR; --steps, --lr and --lambda apply, and
+    /// the --igr-* options).
+    #[arg(long, default_value = "gg-langevin", value_parser = ["gg-langevin", "map", "dps", "daps", "encoder", "poisson", "igr"])]
     pub sampler: String,
+    /// IGR: hidden layers of the network, the point fed again at the middle one (IGR's
+    /// paper: 8).
+    #[arg(long, default_value_t = 4)]
+    pub igr_layers: usize,
+    /// IGR: their width (IGR's paper: 512).
+    #[arg(long, default_value_t = 128)]
+    pub igr_width: usize,
+    /// IGR: cloud points per step (IGR's paper: 16384).
+    #[arg(long, default_value_t = 1024)]
+    pub igr_points: usize,
+    /// IGR: steps over which the learning rate halves (IGR's paper: 2000).
+    #[arg(long, default_value_t = 2000)]
+    pub igr_half_life: usize,
     /// Poisson: the finest grid has 2^DEPTH cells across the points' box (Open3D's depth).
     #[arg(long, default_value_t = 8)]
     pub poisson_depth: usize,
@@ -412,7 +427,8 @@ pub struct BenchArgs {
     #[arg(long, default_value = "sparse", value_parser = ["sparse", "incomplete", "clean"])]
     pub mode: String,
     /// Comma-separated: gg-langevin, map, dps, daps, encoder; poisson (screened Poisson with
-    /// normals from the points, no model); sphere (a trivial reference).
+    /// normals from the points) and igr (a network fitted to the scan alone), which need no
+    /// model; sphere (a trivial reference).
     #[arg(long, default_value = "encoder,map,dps,daps,gg-langevin")]
     pub samplers: String,
     /// Shapes per category (the first in id order; 0: all).

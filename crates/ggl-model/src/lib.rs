@@ -14,6 +14,7 @@ pub mod device;
 mod embed;
 mod error;
 mod feed_forward;
+pub mod fit;
 pub mod generate;
 pub mod latent;
 pub mod reconstruct;

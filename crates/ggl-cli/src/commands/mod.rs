@@ -8,6 +8,7 @@ mod data_synth;
 mod demo;
 mod eval;
 pub mod reconstruct;
+mod reconstruct_igr;
 mod reconstruct_poisson;
 mod render;
 mod sample;

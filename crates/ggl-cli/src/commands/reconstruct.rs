@@ -97,6 +97,42 @@ pub(crate) fn write_panels(path: &Path, panels: &[Panel]) -> anyhow::Result<()> 
     Ok(())
 }
 
+/// Refuse an output that is not a mesh file, before any work.
+pub(crate) fn check_mesh_output(path: &Path) -> anyhow::Result<()> {
+    if !ggl_core::io::is_mesh_file(path) {
+        anyhow::bail!("{}: the output must be a .ply or .obj mesh", path.display());
+    }
+    Ok(())
+}
+
+/// The `--json` report of a method without a model (`poisson`, `igr`): its settings and what
+/// it did.
+pub(crate) fn write_fit_report(
+    args: &ReconstructArgs,
+    points: usize,
+    settings: &impl serde::Serialize,
+    report: &impl serde::Serialize,
+    mesh: &TriMesh,
+    total_seconds: f64,
+) -> anyhow::Result<()> {
+    let Some(path) = &args.json else {
+        return Ok(());
+    };
+    let out = json!({
+        "input": args.input,
+        "output": args.output,
+        "sampler": args.sampler,
+        "points": points,
+        "settings": settings,
+        "report": report,
+        "vertices": mesh.vertices.len(),
+        "triangles": mesh.triangles.len(),
+        "total_seconds": total_seconds,
+    });
+    write_json_atomically(path, &out)?;
+    Ok(())
+}
+
 fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh");
     let ext = path.extension().and_then(|s| s.to_str()).unwrap_or("ply");
@@ -107,14 +143,12 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     if args.sampler == "poisson" {
         return crate::commands::reconstruct_poisson::run(args);
     }
+    if args.sampler == "igr" {
+        return crate::commands::reconstruct_igr::run(args);
+    }
     let started = Instant::now();
     let cfg = config(args)?;
-    if !ggl_core::io::is_mesh_file(&args.output) {
-        anyhow::bail!(
-            "{}: the output must be a .ply or .obj mesh",
-            args.output.display()
-        );
-    }
+    check_mesh_output(&args.output)?;
     let cloud = read_point_cloud(&args.input)?;
     let model = model(args.model.as_deref())?;
     let frame = input_frame(&cloud.points, cfg.frame, cfg.partial)

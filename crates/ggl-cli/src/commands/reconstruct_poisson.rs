@@ -3,21 +3,15 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use ggl_core::io::{read_point_cloud, write_json_atomically, write_mesh};
+use ggl_core::io::{read_point_cloud, write_mesh};
 use ggl_core::surface::{PoissonConfig, poisson_reconstruct};
-use serde_json::json;
 
 use crate::cli::ReconstructArgs;
-use crate::commands::reconstruct::write_preview;
+use crate::commands::reconstruct::{check_mesh_output, write_fit_report, write_preview};
 
 pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
-    if !ggl_core::io::is_mesh_file(&args.output) {
-        anyhow::bail!(
-            "{}: the output must be a .ply or .obj mesh",
-            args.output.display()
-        );
-    }
+    check_mesh_output(&args.output)?;
     if args.samples != 1 {
         anyhow::bail!("--samples applies to the learned samplers only: Poisson has one answer");
     }
@@ -38,20 +32,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         write_preview(path, &cloud, "poisson", &mesh)?;
     }
     let total = started.elapsed().as_secs_f64();
-    if let Some(path) = &args.json {
-        let out = json!({
-            "input": args.input,
-            "output": args.output,
-            "sampler": "poisson",
-            "points": cloud.len(),
-            "settings": config,
-            "report": report,
-            "vertices": mesh.vertices.len(),
-            "triangles": mesh.triangles.len(),
-            "total_seconds": total,
-        });
-        write_json_atomically(path, &out)?;
-    }
+    write_fit_report(args, cloud.len(), &config, &report, &mesh, total)?;
     println!(
         "wrote {} ({} vertices, {} triangles) in {:.2} s by screened Poisson (depth {}, {} normals)",
         args.output.display(),

@@ -30,6 +30,7 @@ pub use dataset::{BenchShape, GroundTruth, Layout, load_shapes};
 pub use report::{Cell, Row, Summary, grid_picture, summarize};
 
 use crate::bench::guard::{catch_panic, into_inner, lock};
+use crate::fit::{IgrFitConfig, reconstruct_igr};
 use crate::latent::LatentModel;
 use crate::reconstruct::{MIN_POINTS, reconstruct};
 use crate::settings::{Overrides, SamplerKind, ScanMode, paper_config};
@@ -77,6 +78,9 @@ pub enum Method {
     /// Screened Poisson reconstruction with its default settings and normals estimated from
     /// the points ([`ggl_core::surface::poisson_reconstruct`]): no learned model.
     Poisson,
+    /// A network fitted to the input alone with IGR's loss and its defaults
+    /// ([`crate::fit::reconstruct_igr`]): no learned model.
+    Igr,
 }
 
 impl Method {
@@ -86,6 +90,7 @@ impl Method {
             Method::Sampler(k) => k.name(),
             Method::Sphere => "sphere",
             Method::Poisson => "poisson",
+            Method::Igr => "igr",
         }
     }
 
@@ -94,6 +99,7 @@ impl Method {
         match s {
             "sphere" => Ok(Method::Sphere),
             "poisson" => Ok(Method::Poisson),
+            "igr" => Ok(Method::Igr),
             _ => s.parse().map(Method::Sampler),
         }
     }
@@ -294,6 +300,13 @@ pub fn run_case(
     let mesh = catch_panic(&what, || match method {
         Method::Sphere => sphere(cloud, cfg.resolution),
         Method::Poisson => Ok(poisson_reconstruct(cloud, &PoissonConfig::default())?.0),
+        Method::Igr => {
+            let fit = IgrFitConfig {
+                seed: derive_seed(cfg.seed, &format!("bench-igr/{}", shape.id)),
+                ..Default::default()
+            };
+            reconstruct_igr(cloud, &fit, cfg.resolution, &mut |_, _| {}).map(|(m, _)| m)
+        }
         Method::Sampler(kind) => {
             // DPS's 500 steps are its noise schedule rather than a budget: keep them.
             let overrides = Overrides {

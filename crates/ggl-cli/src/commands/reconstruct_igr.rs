@@ -1,0 +1,69 @@
+//! `ggl reconstruct --sampler igr`: a neural signed distance fitted to the cloud alone (IGR).
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use ggl_core::io::{read_point_cloud, write_mesh};
+use ggl_model::fit::{IgrFitConfig, SdfNetConfig, reconstruct_igr};
+
+use crate::cli::ReconstructArgs;
+use crate::commands::reconstruct::{check_mesh_output, write_fit_report, write_preview};
+use crate::progress::bar;
+
+/// The fit's settings: IGR's defaults with the user's overrides.
+pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
+    let d = IgrFitConfig::default();
+    IgrFitConfig {
+        net: SdfNetConfig {
+            layers: args.igr_layers,
+            width: args.igr_width,
+            // The point enters again at the middle, as in IGR.
+            skip: args.igr_layers / 2,
+            seed: args.seed,
+            ..Default::default()
+        },
+        steps: args.steps.unwrap_or(d.steps),
+        lr: args.lr.map_or(d.lr, f64::from),
+        lambda: args.lambda.unwrap_or(d.lambda),
+        points: args.igr_points,
+        lr_half_life: args.igr_half_life,
+        mu: args.mu,
+        seed: args.seed,
+        ..d
+    }
+}
+
+pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    check_mesh_output(&args.output)?;
+    if args.samples != 1 {
+        anyhow::bail!("--samples applies to the learned samplers only");
+    }
+    let cfg = config(args);
+    cfg.validate()?;
+    let cloud = read_point_cloud(&args.input)?;
+    let pb = bar(cfg.steps as u64, "IGR fit");
+    let (mesh, report) = reconstruct_igr(&cloud, &cfg, args.resolution, &mut |step, loss| {
+        pb.set_position(step as u64 + 1);
+        pb.set_message(format!("loss {loss:.4}"));
+    })
+    .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+    pb.finish_and_clear();
+    write_mesh(&args.output, &mesh)?;
+    if let Some(path) = &args.preview {
+        write_preview(path, &cloud, "igr", &mesh)?;
+    }
+    let total = started.elapsed().as_secs_f64();
+    write_fit_report(args, cloud.len(), &cfg, &report, &mesh, total)?;
+    println!(
+        "wrote {} ({} vertices, {} triangles) in {:.1} s: IGR fit {:.1} s ({} steps), meshing {:.1} s",
+        args.output.display(),
+        mesh.vertices.len(),
+        mesh.triangles.len(),
+        total,
+        report.fit_s,
+        report.steps,
+        report.mesh_s
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,8 @@
+//! Per-shape fits with no learned prior, the paper's optimisation baselines: a neural signed
+//! distance function trained on one point cloud alone.
+
+mod igr;
+mod net;
+
+pub use igr::{IgrFitConfig, IgrFitReport, MIN_FIT_POINTS, fit_igr, mesh_net, reconstruct_igr};
+pub use net::{SdfNet, SdfNetConfig};

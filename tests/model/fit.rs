@@ -1,0 +1,163 @@
+//! The per-shape IGR fit (`ggl_model::fit`): the network's exact spatial gradient, the
+//! eikonal loss's gradient in the weights, and a fit of a sphere.
+
+use burn::tensor::{Tensor, TensorData};
+use ggl_core::PointCloud;
+use ggl_core::math::Point3;
+use ggl_core::sampling::sample_surface;
+use ggl_model::device::{autodiff_device, default_device};
+use ggl_model::fit::{IgrFitConfig, SdfNet, SdfNetConfig, fit_igr, mesh_net, reconstruct_igr};
+
+/// A small network with softer kinks than IGR's (beta 10), so that difference quotients are
+/// derivatives.
+fn small() -> SdfNetConfig {
+    SdfNetConfig {
+        layers: 3,
+        width: 16,
+        skip: 1,
+        beta: 10.0,
+        radius: 0.5,
+        seed: 4,
+    }
+}
+
+fn points(n: usize) -> Vec<f32> {
+    (0..3 * n)
+        .map(|i| ((i as f32) * 0.61).sin() * 0.8)
+        .collect()
+}
+
+fn tensor(v: &[f32]) -> Tensor<2> {
+    Tensor::from_data(
+        TensorData::new(v.to_vec(), [v.len() / 3, 3]),
+        &autodiff_device(),
+    )
+}
+
+fn vals<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_to_vec::<f32>().unwrap()
+}
+
+#[test]
+fn the_networks_gradient_matches_central_differences() {
+    let net = SdfNet::new(&small(), &autodiff_device()).unwrap();
+    let x = points(12);
+    let (f, grad) = net.forward_with_gradient(tensor(&x));
+    assert_eq!(vals(f.clone()), vals(net.forward(tensor(&x))));
+    let grad = vals(grad);
+    let h = 1e-3;
+    let mut worst: f32 = 0.0;
+    for i in 0..12 {
+        for a in 0..3 {
+            let (mut p, mut m) = (x.clone(), x.clone());
+            p[3 * i + a] += h;
+            m[3 * i + a] -= h;
+            let fd =
+                (vals(net.forward(tensor(&p)))[i] - vals(net.forward(tensor(&m)))[i]) / (2.0 * h);
+            worst = worst.max((fd - grad[3 * i + a]).abs());
+        }
+    }
+    assert!(worst < 2e-3, "largest difference {worst}");
+}
+
+#[test]
+fn the_eikonal_losss_gradient_in_the_weights_matches_central_differences() {
+    let net = SdfNet::new(&small(), &autodiff_device()).unwrap();
+    let x = points(24);
+    let loss = |net: &SdfNet| {
+        let (f, g) = net.forward_with_gradient(tensor(&x));
+        let norm = g.powi_scalar(2).sum_dim(1).sqrt().squeeze_dim::<1>(1);
+        norm.sub_scalar(1.0).powi_scalar(2).mean() + f.abs().mean()
+    };
+    let grads = loss(&net).backward();
+    let mut checked = 0;
+    for layer in 0..net.layer_count() {
+        let g = vals(
+            net.weight(layer)
+                .grad(&grads)
+                .expect("a gradient for every layer"),
+        );
+        let h = 1e-2;
+        for k in [0, g.len() / 2, g.len() - 1] {
+            let up = loss(&net.nudged(layer, k, h)).into_scalar::<f32>();
+            let down = loss(&net.nudged(layer, k, -h)).into_scalar::<f32>();
+            let fd = (up - down) / (2.0 * h);
+            let tol = 2e-3 + 0.03 * fd.abs();
+            assert!(
+                (fd - g[k]).abs() < tol,
+                "layer {layer} entry {k}: autodiff {} against {fd}",
+                g[k]
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 3 * 4);
+}
+
+#[test]
+fn the_initial_network_is_close_to_the_sphere_and_a_fit_finds_another() {
+    let net = SdfNet::new(&SdfNetConfig::default(), &default_device()).unwrap();
+    let probe: Vec<Point3> = (0..50)
+        .map(|i| {
+            let t = i as f32 * 0.4;
+            Point3::new(t.sin(), t.cos(), (2.0 * t).sin()) * 0.3
+        })
+        .collect();
+    for (p, f) in probe.iter().zip(net.evaluate(&probe, &default_device())) {
+        let d = p.coords.norm() - 0.5;
+        assert!((f - d).abs() < 0.1, "f {f} at distance {d}");
+    }
+    // A sphere of radius 0.8 off the origin: the fit moves the zero set onto it.
+    let field = |q: &[Point3]| -> Vec<f32> {
+        q.iter()
+            .map(|p| (p.coords - nalgebra::Vector3::new(0.1, 0.0, 0.0)).norm() - 0.8)
+            .collect()
+    };
+    let (shifted, _) = ggl_core::marching_cubes::extract_dense(
+        &ggl_core::marching_cubes::GridSpec::cube(48),
+        &field,
+    )
+    .unwrap();
+    let cloud = sample_surface(&shifted, 2000, &mut ggl_core::rng::seeded(1)).unwrap();
+    let cloud = PointCloud::new(cloud.points, None).unwrap();
+    let cfg = IgrFitConfig {
+        net: SdfNetConfig {
+            layers: 2,
+            width: 32,
+            skip: 0,
+            ..Default::default()
+        },
+        steps: 150,
+        points: 512,
+        ..Default::default()
+    };
+    let (net, report) = fit_igr(&cloud, &cfg, &autodiff_device(), &mut |_, _| {}).unwrap();
+    let first = report.trace.first().unwrap().1;
+    let last = report.trace.last().unwrap().1;
+    assert!(last < 0.3 * first, "loss {first} -> {last}");
+    let on = net.evaluate(&cloud.points, &default_device());
+    let mean = on.iter().map(|f| f.abs()).sum::<f32>() / on.len() as f32;
+    assert!(mean < 0.02, "mean |f| on the points {mean}");
+    let mesh = mesh_net(&net, 32).unwrap();
+    assert!(mesh.welded().edge_report().is_closed());
+    // Same seed, same mesh; and end to end in the cloud's own frame and scale.
+    let again = mesh_net(
+        &fit_igr(&cloud, &cfg, &autodiff_device(), &mut |_, _| {})
+            .unwrap()
+            .0,
+        32,
+    );
+    assert_eq!(again.unwrap().vertices, mesh.vertices);
+    let far = PointCloud::new(
+        cloud
+            .points
+            .iter()
+            .map(|p| p * 5.0 + nalgebra::Vector3::new(10.0, 0.0, 0.0))
+            .collect(),
+        None,
+    )
+    .unwrap();
+    let (big, _) = reconstruct_igr(&far, &cfg, 32, &mut |_, _| {}).unwrap();
+    let cx = big.vertices.iter().map(|v| v.x).sum::<f32>() / big.vertices.len() as f32;
+    assert!((cx - 10.5).abs() < 0.5, "mean x {cx}");
+}
