@@ -444,6 +444,14 @@ pub struct BenchArgs {
     /// every sampler.
     #[arg(long)]
     pub lambda: Option<f32>,
+    /// Sigma of the constant schedule, or the start of the cosine one, instead of the
+    /// paper's (0.05 sparse, 0.2 incomplete).
+    #[arg(long)]
+    pub sigma: Option<f32>,
+    /// Learning rate of the guidance step instead of the paper's (0.03 sparse, 0.05
+    /// incomplete; DPS keeps its 0.05).
+    #[arg(long)]
+    pub lr: Option<f32>,
     /// Denoise GG-Langevin's last latent once with the prior (not in the paper).
     #[arg(long)]
     pub final_denoise: bool,

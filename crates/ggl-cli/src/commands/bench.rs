@@ -41,6 +41,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         overrides: Overrides {
             steps: args.steps,
             lambda: args.lambda,
+            sigma: args.sigma,
+            lr: args.lr,
             final_denoise: args.final_denoise,
             smooth: args.smooth,
             ..Default::default()
@@ -94,14 +96,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         "## {} inputs: {} shapes, {}\n\n{}\n### Averaged over the categories\n\n{}",
         input.name(),
         shapes.len(),
-        match (cfg.overrides.steps, cfg.overrides.lambda) {
-            (None, None) => "the paper's settings".to_string(),
-            (steps, lambda) => format!(
-                "the paper's settings except{}{}",
-                steps.map_or(String::new(), |s| format!(" {s} steps (DPS: 500)")),
-                lambda.map_or(String::new(), |l| format!(" lambda {l}"))
-            ),
-        },
+        settings_line(&cfg.overrides),
         summary.table_markdown(),
         summary.average_markdown()
     );
@@ -131,4 +126,22 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         started.elapsed().as_secs_f64()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// How a run's settings depart from the paper's, for the table's title.
+fn settings_line(o: &Overrides) -> String {
+    let parts: Vec<String> = [
+        o.steps.map(|s| format!("{s} steps (DPS: 500)")),
+        o.lambda.map(|l| format!("lambda {l}")),
+        o.sigma.map(|s| format!("sigma {s}")),
+        o.lr.map(|l| format!("lr {l}")),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if parts.is_empty() {
+        "the paper's settings".into()
+    } else {
+        format!("the paper's settings except {}", parts.join(", "))
+    }
 }

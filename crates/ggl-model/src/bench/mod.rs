@@ -113,7 +113,7 @@ pub struct BenchConfig {
     /// The rows.
     pub methods: Vec<Method>,
     /// The user's overrides of the paper's settings, the same for all samplers (except that
-    /// DPS keeps its 500 steps).
+    /// DPS keeps its 500 steps and its step size).
     pub overrides: Overrides,
     /// Base seed of scans and samplers.
     pub seed: u64,
@@ -308,9 +308,12 @@ pub fn run_case(
             reconstruct_igr(cloud, &fit, cfg.resolution, &mut |_, _| {}).map(|(m, _)| m)
         }
         Method::Sampler(kind) => {
-            // DPS's 500 steps are its noise schedule rather than a budget: keep them.
+            // DPS's 500 steps are its noise schedule rather than a budget, and its step size
+            // is its own: keep them.
+            let dps = kind == SamplerKind::Dps;
             let overrides = Overrides {
-                steps: cfg.overrides.steps.filter(|_| kind != SamplerKind::Dps),
+                steps: cfg.overrides.steps.filter(|_| !dps),
+                lr: cfg.overrides.lr.filter(|_| !dps),
                 ..cfg.overrides
             };
             paper_config(cfg.input.settings(), kind, &overrides).and_then(|mut rc| {
