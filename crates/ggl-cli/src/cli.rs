@@ -489,14 +489,13 @@ pub struct DemoArgs {
     /// sparse or incomplete scan (incomplete: the cosine schedule; sparse: the constant one).
     #[arg(long, default_value = "incomplete", value_parser = ["sparse", "incomplete"])]
     pub mode: String,
-    /// Sampler steps. The default is the benchmark's (BENCHMARKS.md); the paper's are 5000
-    /// (incomplete) and 2000 (sparse).
+    /// Sampler steps. The default keeps the demo near a minute; the paper's are 5000
+    /// (incomplete) and 2000 (sparse), which `ggl reconstruct` uses.
     #[arg(long, default_value_t = 1000)]
     pub steps: usize,
-    /// Weight of the eikonal term. The default suits the built-in model (BENCHMARKS.md); the
-    /// paper's are 0.01 (incomplete) and 0.1 (sparse).
-    #[arg(long, default_value_t = 0.001)]
-    pub lambda: f32,
+    /// Weight of the eikonal term (default: the paper's, 0.01 incomplete and 0.1 sparse).
+    #[arg(long)]
+    pub lambda: Option<f32>,
     /// Seed of the scan and the sampler.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -1,5 +1,6 @@
-//! The default model, compiled into the library: a small VAE and denoiser trained by ggl on
-//! its four synthetic categories (`MODELS.md` says how). No file or download is needed.
+//! The default model, compiled into the library: the grid VAE and its patched transformer
+//! denoiser, trained by ggl on its four synthetic categories (`MODELS.md` says how and how
+//! good they are). No file or download is needed.
 
 use burn::tensor::Device;
 

@@ -28,7 +28,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         SamplerKind::GgLangevin,
         &Overrides {
             steps: Some(args.steps),
-            lambda: Some(args.lambda),
+            lambda: args.lambda,
             ..Default::default()
         },
     )?;
