@@ -8,7 +8,7 @@
 set -euo pipefail
 GGL=${GGL:-target/release/ggl}
 WORK=${WORK:-runs/study}
-VARIANTS=${*:-grid grid-cosine grid-eik0.05 vecset grid-freq4 grid-freq4-eik0.05 grid-freq4-near0.03 grid-freq4-near0.06 grid-freq4-near0.1 grid-freq4-near0.06-wide grid-freq4-near0.06-noise0.02 vecset-256x128 grid-freq4-eik0.1 vecset-eik0.05}
+VARIANTS=${*:-grid grid-cosine grid-eik0.05 vecset grid-freq4 grid-freq4-eik0.05 grid-freq4-near0.03 grid-freq4-near0.06 grid-freq4-near0.1 grid-freq4-near0.06-wide grid-freq4-near0.06-noise0.02 vecset-256x128 grid-freq4-eik0.1 vecset-eik0.05 grid16-freq4-near0.06}
 
 data() { # $1: near-surface offset std
   local out="$WORK/prepared-near$1"
