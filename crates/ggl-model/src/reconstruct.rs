@@ -5,6 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use burn::tensor::{Device, Tensor, TensorData};
+use ggl_core::bounding_volume::Aabb;
 use ggl_core::marching_cubes::{GridSpec, HierarchicalConfig, MeshingStats, extract_hierarchical};
 use ggl_core::math::{Point3, Real};
 use ggl_core::query::MeshSdf;
@@ -212,9 +213,9 @@ pub fn input_frame(points: &[Point3], frame: InputFrame, partial: bool) -> Resul
     let mut world = Normalization::unit_sphere(points).ok_or_else(none)?;
     let object = Normalization::max_norm(points).ok_or_else(none)?;
     let centred = if partial {
-        let (lo, hi) = bounding_box(points);
-        let margin = (hi - lo) * PARTIAL_BOX_MARGIN;
-        (0..3).all(|a| lo[a] - margin[a] <= 0.0 && 0.0 <= hi[a] + margin[a])
+        let b = Aabb::from_points(points);
+        let margin = b.extents() * PARTIAL_BOX_MARGIN;
+        (0..3).all(|a| b.mins[a] - margin[a] <= 0.0 && 0.0 <= b.maxs[a] + margin[a])
     } else {
         world.center.norm() <= 0.25 * object.scale
     };
@@ -227,16 +228,6 @@ pub fn input_frame(points: &[Point3], frame: InputFrame, partial: bool) -> Resul
         InputFrame::Auto if centred => object,
         InputFrame::Auto => world,
     })
-}
-
-fn bounding_box(points: &[Point3]) -> (ggl_core::math::Vector3, ggl_core::math::Vector3) {
-    let mut lo = points[0].coords;
-    let mut hi = lo;
-    for p in points {
-        lo = lo.inf(&p.coords);
-        hi = hi.sup(&p.coords);
-    }
-    (lo, hi)
 }
 
 /// The start of a reconstruction, as [`reconstruct`] draws it for sample `k`.
