@@ -20,7 +20,7 @@ use ggl_model::default_model;
 use ggl_model::denoiser::{Denoiser, DenoiserConfig};
 use ggl_model::latent::LatentModel;
 use ggl_model::reconstruct::{initial_latent, mesh_latent};
-use ggl_model::settings::{Overrides, SamplerKind, ScanMode, paper_config};
+use ggl_model::settings::{Overrides, SamplerKind, ScanMode, reconstruct_config};
 use ggl_model::vae::testing::randomise_sdf_head;
 use ggl_model::vae::{Vae, VaeConfig};
 use rand::RngExt;
@@ -166,7 +166,7 @@ fn bench_embedded(c: &mut Criterion) {
     };
     let chair = synthesize(&key, &SynthConfig { resolution: 128 }).expect("chair");
     let (scan, _) = scan_mesh(&chair.mesh, &ScanConfig::default(), 1).expect("scan");
-    let mut cfg = paper_config(
+    let mut cfg = reconstruct_config(
         ScanMode::Sparse,
         SamplerKind::GgLangevin,
         &Overrides::default(),

@@ -13,7 +13,7 @@ use ggl_core::scan::{ScanConfig, scan_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use ggl_model::default_model;
 use ggl_model::reconstruct::initial_latent;
-use ggl_model::settings::{Overrides, SamplerKind, ScanMode, paper_config};
+use ggl_model::settings::{Overrides, SamplerKind, ScanMode, reconstruct_config};
 use ggl_model::vae::LatentOracle;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -37,7 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let chair = synthesize(&key, &SynthConfig { resolution: 128 })?;
     let (scan, _) = scan_mesh(&chair.mesh, &ScanConfig::default(), 1)?;
-    let cfg = paper_config(
+    let cfg = reconstruct_config(
         ScanMode::Sparse,
         SamplerKind::Encoder,
         &Overrides::default(),

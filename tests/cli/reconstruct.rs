@@ -164,6 +164,10 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
         (cx - 5.0).abs() < 1.5,
         "mesh not mapped back to the input frame (mean x {cx})"
     );
+    // Two samples: the preview's third panel shows the spread (each panel 320 pixels wide).
+    let header = std::fs::read(&png).unwrap();
+    let width = u32::from_be_bytes(header[16..20].try_into().unwrap());
+    assert!(width >= 3 * 320, "preview {width} pixels wide");
     assert!(
         png.exists()
             && dir.path().join("rec-spread.ply").exists()
@@ -186,12 +190,18 @@ fn reconstruct_writes_mesh_report_preview_and_spread() {
     assert_eq!(r["settings"]["sampler"]["name"], "gg-langevin");
     assert_eq!(r["settings"]["sampler"]["schedule"]["kind"], "constant");
     assert_eq!(r["settings"]["sampler"]["steps"], 4);
+    assert_eq!(r["preset"], "tuned");
     assert_eq!(
         r["settings"]["igr"]["lambda"].as_f64().unwrap() as f32,
-        0.1f32
+        ggl_core::sampler::preset::TUNED_SPARSE.lambda
     );
     assert_eq!(r["settings"]["sampler"]["final_denoise"], false);
     assert_eq!(r["samples"].as_array().unwrap().len(), 2);
+    // The spread's summary splits the first sample's vertices by whether the input covers them.
+    let counted = r["spread"]["covered_vertices"].as_u64().unwrap()
+        + r["spread"]["uncovered_vertices"].as_u64().unwrap();
+    assert_eq!(counted as usize, mesh.vertices.len());
+    assert!(r["spread"]["covered"].as_f64().unwrap() >= 0.0);
     assert!(!r["samples"][0]["loss_trace"].as_array().unwrap().is_empty());
     assert!(r["samples"][0]["timings"]["per_step_s"].as_f64().unwrap() > 0.0);
     // Same seed, same output.
@@ -413,4 +423,27 @@ fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
     assert_eq!(r["settings"]["steps"], 20);
     assert_eq!(r["settings"]["net"]["width"], 32);
     refuse_flat("igr");
+}
+
+#[test]
+fn help_lists_the_preset_table_of_each_command() {
+    use ggl_core::sampler::Preset;
+    use ggl_core::scan::ScanMode;
+    for command in ["reconstruct", "demo", "bench"] {
+        let (out, stdout, stderr) = run(ggl().args([command, "--help"]));
+        assert!(out.status.success(), "{stderr}");
+        let help = stdout.split_whitespace().collect::<Vec<_>>().join(" ");
+        for preset in Preset::ALL {
+            for mode in [ScanMode::Sparse, ScanMode::Incomplete] {
+                let d = preset.defaults(mode);
+                let row = format!("{} steps, sigma {}", d.steps, d.sigma);
+                assert!(
+                    help.contains(&row),
+                    "{command} --help lacks `{row}`: {help}"
+                );
+                let lambda = format!("lr {}, lambda {}", d.lr, d.lambda);
+                assert!(help.contains(&lambda), "{command} --help lacks `{lambda}`");
+            }
+        }
+    }
 }

@@ -8,5 +8,6 @@ mod gradients;
 mod init_and_persistence;
 mod overfit;
 mod prior;
+mod settings;
 mod toy;
 mod training;

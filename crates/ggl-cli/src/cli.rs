@@ -293,10 +293,12 @@ pub struct ReconstructArgs {
     /// The mesh to write (PLY or OBJ), in the input's frame.
     #[arg(long)]
     pub output: PathBuf,
-    /// constant: the paper's sparse-scan settings; cosine: its incomplete-scan settings
-    /// (5000 steps, sigma 0.2 -> 0.02, lr 0.05, lambda 0.01) unless overridden.
+    /// constant: the settings for sparse scans (sigma held constant); cosine: those for
+    /// incomplete scans (sigma annealed by a cosine, then held). --preset says whose.
     #[arg(long, default_value = "constant", value_parser = ["constant", "cosine"])]
     pub schedule: String,
+    #[arg(long, value_enum, default_value_t = PresetArg::Tuned, help = preset_help())]
+    pub preset: PresetArg,
     /// gg-langevin, map, dps, daps or encoder (with the learned model); with no model: poisson,
     /// screened Poisson reconstruction (normals estimated from the points and oriented along a
     /// spanning tree unless the input has them; the --poisson-* options), or igr, a neural
@@ -334,19 +336,20 @@ pub struct ReconstructArgs {
     /// Poisson: estimate normals even where the input has its own.
     #[arg(long)]
     pub poisson_estimate_normals: bool,
-    /// Sampler steps.
+    /// Sampler steps (default: the preset's).
     #[arg(long)]
     pub steps: Option<usize>,
-    /// Sigma of the constant schedule (or the start of the cosine one).
+    /// Sigma of the constant schedule, or the start of the cosine one (default: the preset's).
     #[arg(long)]
     pub sigma: Option<f32>,
-    /// The end of the cosine schedule (default 0.02); it decays over 4/5 of the steps.
+    /// The end of the cosine schedule, which decays over 4/5 of the steps (default: the
+    /// preset's).
     #[arg(long)]
     pub sigma_end: Option<f32>,
-    /// Learning rate (beta) of the guidance step.
+    /// Learning rate (beta) of the guidance step (default: the preset's).
     #[arg(long)]
     pub lr: Option<f32>,
-    /// Weight of the eikonal term.
+    /// Weight of the eikonal term (default: the preset's).
     #[arg(long)]
     pub lambda: Option<f32>,
     /// Weight of the Siren surface-area term.
@@ -382,7 +385,9 @@ pub struct ReconstructArgs {
     /// Write a JSON report: settings, seed, loss trace, timings.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Write a picture of the input and the reconstruction.
+    /// Write a picture of the input and the reconstruction; with --samples K, also of the
+    /// reconstruction coloured by its spread (dark blue: the samples agree; red: they differ
+    /// by a tenth of the input's radius or more).
     #[arg(long)]
     pub preview: Option<PathBuf>,
 }
@@ -437,19 +442,23 @@ pub struct BenchArgs {
     /// Output folder; an interrupted run resumes from it.
     #[arg(long, default_value = "bench")]
     pub out: PathBuf,
-    /// Steps of GG-Langevin, MAP and DAPS (in all) instead of the paper's; DPS keeps its 500.
+    #[arg(long, value_enum, default_value_t = PresetArg::Tuned, help = preset_help())]
+    pub preset: PresetArg,
+    /// Steps of GG-Langevin, MAP and DAPS (in all) instead of the preset's; DPS keeps its
+    /// noise levels.
     #[arg(long)]
     pub steps: Option<usize>,
-    /// Weight of the eikonal term instead of the paper's (sparse 0.1, incomplete 0.01), for
-    /// every sampler.
+    /// Weight of the eikonal term instead of the preset's, for every sampler.
     #[arg(long)]
     pub lambda: Option<f32>,
     /// Sigma of the constant schedule, or the start of the cosine one, instead of the
-    /// paper's (0.05 sparse, 0.2 incomplete).
+    /// preset's.
     #[arg(long)]
     pub sigma: Option<f32>,
-    /// Learning rate of the guidance step instead of the paper's (0.03 sparse, 0.05
-    /// incomplete; DPS keeps its 0.05).
+    /// The end of the cosine schedule instead of the preset's (incomplete scans).
+    #[arg(long)]
+    pub sigma_end: Option<f32>,
+    /// Learning rate of the guidance step instead of the preset's (DPS keeps its own).
     #[arg(long)]
     pub lr: Option<f32>,
     /// Denoise GG-Langevin's last latent once with the prior (not in the paper).
@@ -461,8 +470,8 @@ pub struct BenchArgs {
     /// Base seed of scans and samplers.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Marching-cubes resolution.
-    #[arg(long, default_value_t = 128)]
+    /// Marching-cubes resolution (the paper evaluates on a 257^3 grid).
+    #[arg(long, default_value_t = 256)]
     pub resolution: usize,
     /// Shapes reconstructed at the same time (default: the number of cores).
     #[arg(long)]
@@ -489,11 +498,12 @@ pub struct DemoArgs {
     /// sparse or incomplete scan (incomplete: the cosine schedule; sparse: the constant one).
     #[arg(long, default_value = "incomplete", value_parser = ["sparse", "incomplete"])]
     pub mode: String,
-    /// Sampler steps. The default keeps the demo near a minute; the paper's are 5000
-    /// (incomplete) and 2000 (sparse), which `ggl reconstruct` uses.
-    #[arg(long, default_value_t = 1000)]
-    pub steps: usize,
-    /// Weight of the eikonal term (default: the paper's, 0.01 incomplete and 0.1 sparse).
+    #[arg(long, value_enum, default_value_t = PresetArg::Tuned, help = preset_help())]
+    pub preset: PresetArg,
+    /// Sampler steps (default: the preset's).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Weight of the eikonal term (default: the preset's).
     #[arg(long)]
     pub lambda: Option<f32>,
     /// Seed of the scan and the sampler.
@@ -518,6 +528,55 @@ pub enum FrameArg {
     /// Centre on the bounding box (a cloud in an arbitrary world frame).
     #[value(alias = "unit-sphere")]
     World,
+}
+
+/// The choices of `--preset` ([`ggl_core::sampler::Preset`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    /// Measured best for the built-in model (BENCHMARKS.md, "Choosing the defaults").
+    Tuned,
+    /// The paper's settings.
+    Paper,
+}
+
+impl From<PresetArg> for ggl_core::sampler::Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Tuned => Self::Tuned,
+            PresetArg::Paper => Self::Paper,
+        }
+    }
+}
+
+/// The help of `--preset`, written from the preset table so that it cannot go stale.
+fn preset_help() -> String {
+    use ggl_core::sampler::Preset;
+    use ggl_core::scan::ScanMode;
+    let row = |p: Preset, m: ScanMode| {
+        let d = p.defaults(m);
+        let sigma = match d.sigma_end {
+            None => format!("sigma {}", d.sigma),
+            Some(end) => format!("sigma {} -> {end} (cosine)", d.sigma),
+        };
+        format!(
+            "{} steps, {sigma}, lr {}, lambda {}",
+            d.steps, d.lr, d.lambda
+        )
+    };
+    let mut text = String::from(
+        "Which settings the sampler starts from; the options below override them one by one.",
+    );
+    for (p, what) in [
+        (Preset::Tuned, "measured best for the built-in model"),
+        (Preset::Paper, "the paper's"),
+    ] {
+        text.push_str(&format!(
+            " {p}: {what}; sparse scans: {}; incomplete scans: {}.",
+            row(p, ScanMode::Sparse),
+            row(p, ScanMode::Incomplete)
+        ));
+    }
+    text
 }
 
 impl From<FrameArg> for ggl_model::reconstruct::InputFrame {

@@ -1,11 +1,14 @@
-//! The paper's settings for each sampler on its two benchmark inputs, with a user's
-//! overrides: one place that `ggl reconstruct`, `ggl demo` and `ggl bench` share.
+//! The configuration of each sampler on the two kinds of scan: a row of the preset table
+//! ([`ggl_core::sampler::preset`], the paper's settings or the ones measured best for the
+//! built-in model) with a user's overrides; one place that `ggl reconstruct`, `ggl demo` and
+//! `ggl bench` share.
 
 use std::fmt;
 use std::str::FromStr;
 
+pub use ggl_core::sampler::Preset;
 use ggl_core::sampler::{
-    DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, MapConfig, SigmaSchedule,
+    DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, MapConfig, SamplerDefaults,
 };
 use serde::{Deserialize, Serialize};
 
@@ -81,9 +84,13 @@ impl FromStr for SamplerKind {
 /// surface shrank or vanished on all test shapes tried).
 pub const MAP_XI: f32 = 1e-5;
 
-/// What a user may override; `None` keeps the paper's value.
+/// What a user may override; `None` keeps the preset's value.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Overrides {
+    /// The row of the preset table the other fields override (benchmark folders made before
+    /// there were presets ran the paper's).
+    #[serde(default = "paper_preset")]
+    pub preset: Preset,
     /// Sampler steps (for DAPS: levels x inner steps in all).
     pub steps: Option<usize>,
     /// Sigma of the constant schedule, or the start of the cosine one.
@@ -105,6 +112,10 @@ pub struct Overrides {
     pub smooth: usize,
 }
 
+fn paper_preset() -> Preset {
+    Preset::Paper
+}
+
 fn check(name: &str, v: Option<f32>, positive: bool) -> Result<()> {
     match v {
         Some(x) if !x.is_finite() || x < 0.0 || (positive && x == 0.0) => {
@@ -117,10 +128,14 @@ fn check(name: &str, v: Option<f32>, positive: bool) -> Result<()> {
     }
 }
 
-/// The paper's settings of `kind` for `mode`, with `o` applied. Seed, samples, resolution and
-/// frame take their defaults (0, 1, 256, auto); an incomplete scan is
+/// The settings of `kind` for `mode`: the row of `o.preset` with `o` applied. Seed, samples,
+/// resolution and frame take their defaults (0, 1, 256, auto); an incomplete scan is
 /// [`ReconstructConfig::partial`].
-pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<ReconstructConfig> {
+pub fn reconstruct_config(
+    mode: ScanMode,
+    kind: SamplerKind,
+    o: &Overrides,
+) -> Result<ReconstructConfig> {
     if o.steps == Some(0) {
         return Err(ModelError::Invalid("steps must be at least 1".into()));
     }
@@ -130,59 +145,50 @@ pub fn paper_config(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<
     check("lambda", o.lambda, false)?;
     check("mu", o.mu, false)?;
     let incomplete = mode == ScanMode::Incomplete;
-    let base = if incomplete {
-        GgLangevinConfig::incomplete()
-    } else {
-        GgLangevinConfig::sparse()
-    };
-    let steps = o.steps.unwrap_or(base.steps);
-    let lr = o.lr.unwrap_or(base.lr);
-    let schedule = if incomplete {
-        // The paper's proportion: decay over 4/5 of the steps, then hold at the end.
-        SigmaSchedule::Cosine {
-            start: o.sigma.unwrap_or(0.2),
-            end: o.sigma_end.unwrap_or(0.02),
-            length: steps * 4 / 5,
-        }
-    } else {
-        SigmaSchedule::Constant {
-            sigma: o.sigma.unwrap_or(0.05),
-        }
+    let row = o.preset.defaults(mode);
+    if o.sigma_end.is_some() && row.sigma_end.is_none() {
+        return Err(ModelError::Invalid(format!(
+            "the end of sigma's schedule applies to the cosine schedule only: the {} preset \
+             holds sigma constant on {} scans",
+            o.preset,
+            if incomplete { "incomplete" } else { "sparse" }
+        )));
+    }
+    let d = SamplerDefaults {
+        steps: o.steps.unwrap_or(row.steps),
+        sigma: o.sigma.unwrap_or(row.sigma),
+        sigma_end: row.sigma_end.map(|end| o.sigma_end.unwrap_or(end)),
+        lr: o.lr.unwrap_or(row.lr),
+        lambda: o.lambda.unwrap_or(row.lambda),
+        ..row
     };
     let sampler = match kind {
         SamplerKind::GgLangevin => Sampler::GgLangevin(GgLangevinConfig {
-            steps,
-            schedule,
-            lr,
             final_denoise: o.final_denoise,
-            ..base
+            ..GgLangevinConfig::from_defaults(&d)
         }),
         SamplerKind::Map => Sampler::Map(MapConfig {
-            steps,
-            lr,
+            steps: d.steps,
+            lr: d.lr,
             xi: MAP_XI,
         }),
         SamplerKind::Dps => Sampler::Dps(DpsConfig {
-            steps: o.steps.unwrap_or(500),
-            lr: o.lr.unwrap_or(0.05),
+            steps: o.steps.unwrap_or(row.dps_steps),
+            lr: o.lr.unwrap_or(row.dps_lr),
             ..Default::default()
         }),
-        SamplerKind::Daps => {
-            let levels = if incomplete { 20 } else { 8 };
-            let inner = o.steps.map_or(250, |s| (s / levels).max(1));
-            Sampler::Daps(DapsConfig {
-                levels,
-                inner_steps: inner,
-                lr,
-                ..Default::default()
-            })
-        }
+        SamplerKind::Daps => Sampler::Daps(DapsConfig {
+            levels: row.daps_levels,
+            inner_steps: (d.steps / row.daps_levels).max(1),
+            lr: d.lr,
+            ..Default::default()
+        }),
         SamplerKind::Encoder => Sampler::Encoder,
     };
     Ok(ReconstructConfig {
         sampler,
         igr: IgrConfig {
-            lambda: o.lambda.unwrap_or(if incomplete { 0.01 } else { 0.1 }),
+            lambda: d.lambda,
             mu: o.mu.unwrap_or(0.0),
             ..Default::default()
         },

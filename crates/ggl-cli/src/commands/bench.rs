@@ -39,9 +39,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         input,
         methods,
         overrides: Overrides {
+            preset: args.preset.into(),
             steps: args.steps,
             lambda: args.lambda,
             sigma: args.sigma,
+            sigma_end: args.sigma_end,
             lr: args.lr,
             final_denoise: args.final_denoise,
             smooth: args.smooth,
@@ -53,9 +55,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         clean_points: 4096,
         jobs: args.jobs.unwrap_or(cores).max(1),
     };
-    if args.steps == Some(0) {
-        anyhow::bail!("--steps must be at least 1");
-    }
+    // Settings that no sampler can run with fail here, before any shape.
+    ggl_model::settings::reconstruct_config(
+        cfg.input.settings(),
+        ggl_model::settings::SamplerKind::GgLangevin,
+        &cfg.overrides,
+    )?;
     if !(16..=1024).contains(&args.resolution) {
         anyhow::bail!("--resolution must be between 16 and 1024");
     }
@@ -128,20 +133,25 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// How a run's settings depart from the paper's, for the table's title.
+/// The run's preset and how its settings depart from it, for the table's title.
 fn settings_line(o: &Overrides) -> String {
+    let base = match o.preset {
+        ggl_core::sampler::Preset::Paper => "the paper's settings",
+        ggl_core::sampler::Preset::Tuned => "the settings tuned for the built-in model",
+    };
     let parts: Vec<String> = [
-        o.steps.map(|s| format!("{s} steps (DPS: 500)")),
+        o.steps.map(|s| format!("{s} steps (DPS: its own)")),
         o.lambda.map(|l| format!("lambda {l}")),
         o.sigma.map(|s| format!("sigma {s}")),
+        o.sigma_end.map(|s| format!("sigma end {s}")),
         o.lr.map(|l| format!("lr {l}")),
     ]
     .into_iter()
     .flatten()
     .collect();
     if parts.is_empty() {
-        "the paper's settings".into()
+        base.into()
     } else {
-        format!("the paper's settings except {}", parts.join(", "))
+        format!("{base} except {}", parts.join(", "))
     }
 }

@@ -8,7 +8,7 @@ use ggl_core::rng::derive_seed;
 use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use ggl_model::reconstruct::reconstruct;
-use ggl_model::settings::{Overrides, SamplerKind, paper_config};
+use ggl_model::settings::{Overrides, SamplerKind, reconstruct_config};
 use serde_json::json;
 
 use crate::cli::DemoArgs;
@@ -23,11 +23,12 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
     } else {
         ScanMode::Incomplete
     };
-    let mut cfg = paper_config(
+    let mut cfg = reconstruct_config(
         mode,
         SamplerKind::GgLangevin,
         &Overrides {
-            steps: Some(args.steps),
+            preset: args.preset.into(),
+            steps: args.steps,
             lambda: args.lambda,
             ..Default::default()
         },
@@ -101,6 +102,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         "shape": key.id(),
         "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
         "scan": record,
+        "preset": ggl_core::sampler::Preset::from(args.preset),
         "settings": cfg,
         "seed": args.seed,
         "metrics": {

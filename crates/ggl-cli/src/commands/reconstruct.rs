@@ -5,15 +5,15 @@ use std::time::Instant;
 use ggl_core::io::{
     read_point_cloud, write_json_atomically, write_mesh, write_mesh_ply_with_quality,
 };
-use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
+use ggl_core::render::{Drawable, Panel, RenderConfig, ramp_colors, render_panels};
 use ggl_core::{PointCloud, TriMesh};
 use ggl_model::default_model;
 use ggl_model::device::autodiff_device;
 use ggl_model::latent::LatentModel;
 use ggl_model::reconstruct::{
-    ReconstructConfig, input_frame, load_model, reconstruct, vertex_spread,
+    ReconstructConfig, input_frame, load_model, reconstruct, spread_summary, vertex_spread,
 };
-use ggl_model::settings::{Overrides, ScanMode, paper_config};
+use ggl_model::settings::{Overrides, ScanMode, reconstruct_config};
 use serde_json::json;
 
 use crate::cli::ReconstructArgs;
@@ -27,6 +27,7 @@ fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
         ScanMode::Sparse
     };
     let overrides = Overrides {
+        preset: args.preset.into(),
         steps: args.steps,
         sigma: args.sigma,
         sigma_end: args.sigma_end,
@@ -39,10 +40,7 @@ fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
     if args.final_denoise && args.sampler != "gg-langevin" {
         anyhow::bail!("--final-denoise applies to the gg-langevin sampler only");
     }
-    if args.sigma_end.is_some() && mode == ScanMode::Sparse {
-        anyhow::bail!("--sigma-end applies to the cosine schedule only");
-    }
-    let mut cfg = paper_config(mode, args.sampler.parse()?, &overrides)?;
+    let mut cfg = reconstruct_config(mode, args.sampler.parse()?, &overrides)?;
     if !(1..=64).contains(&args.samples) {
         anyhow::bail!("--samples must be between 1 and 64");
     }
@@ -69,7 +67,11 @@ pub(crate) fn write_preview(
     label: &str,
     mesh: &TriMesh,
 ) -> anyhow::Result<()> {
-    let panels = vec![
+    write_panels(path, &preview_panels(cloud, label, mesh))
+}
+
+fn preview_panels<'a>(cloud: &'a PointCloud, label: &str, mesh: &'a TriMesh) -> Vec<Panel<'a>> {
+    vec![
         Panel {
             label: "input".into(),
             items: vec![Drawable::Points(cloud, [230, 120, 40])],
@@ -78,9 +80,16 @@ pub(crate) fn write_preview(
             label: label.into(),
             items: vec![Drawable::Mesh(mesh, [150, 175, 210])],
         },
-    ];
-    write_panels(path, &panels)
+    ]
 }
+
+/// Where the spread of `--samples` turns red: a tenth of the input's radius (its frame's
+/// scale), so that pictures of different scans compare.
+const SPREAD_TOP: f32 = 0.1;
+
+/// A vertex of the reconstruction counts as covered by the input when an input point lies
+/// within this fraction of the input's radius.
+const SPREAD_COVERED: f32 = 0.03;
 
 /// Panels side by side, two views each, 320 pixels a view, into the PNG at `path`: the
 /// pictures of `--preview` and of `ggl demo`.
@@ -167,11 +176,30 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     }
     write_mesh(&args.output, &results[0].mesh)?;
     let mut extra = Vec::new();
+    let mut spread = None;
+    let mut spread_stats = None;
     if results.len() > 1 {
         let others: Vec<_> = results[1..].iter().map(|r| r.mesh.clone()).collect();
-        let spread = vertex_spread(&results[0].mesh, &others)?;
+        let per_vertex = vertex_spread(&results[0].mesh, &others)?;
         let spread_path = with_suffix(&args.output, "-spread").with_extension("ply");
-        write_mesh_ply_with_quality(&spread_path, &results[0].mesh, &spread)?;
+        write_mesh_ply_with_quality(&spread_path, &results[0].mesh, &per_vertex)?;
+        let summary = spread_summary(
+            &results[0].mesh,
+            &per_vertex,
+            &cloud.points,
+            SPREAD_COVERED * frame.scale,
+        )?;
+        println!(
+            "spread of {} samples: {:.4} on average where the input has points, {:.4} elsewhere \
+             ({} and {} vertices)",
+            results.len(),
+            summary.covered,
+            summary.uncovered,
+            summary.covered_vertices,
+            summary.uncovered_vertices
+        );
+        spread_stats = Some(summary);
+        spread = Some(per_vertex);
         extra.push(spread_path);
         for (k, r) in results.iter().enumerate().skip(1) {
             let p = with_suffix(&args.output, &format!("-sample{k}"));
@@ -180,7 +208,22 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         }
     }
     if let Some(path) = &args.preview {
-        write_preview(path, &cloud, &args.sampler, &results[0].mesh)?;
+        let mut panels = preview_panels(&cloud, &args.sampler, &results[0].mesh);
+        // With several samples, a third panel: the first sample coloured by its spread.
+        let colors = spread
+            .as_ref()
+            .map(|s| ramp_colors(s, SPREAD_TOP * frame.scale));
+        if let Some(colors) = &colors {
+            panels.push(Panel {
+                label: format!(
+                    "spread of {}, red >= {:.2}",
+                    results.len(),
+                    SPREAD_TOP * frame.scale
+                ),
+                items: vec![Drawable::ColoredMesh(&results[0].mesh, colors)],
+            });
+        }
+        write_panels(path, &panels)?;
     }
     let total = started.elapsed().as_secs_f64();
     if let Some(path) = &args.json {
@@ -202,10 +245,12 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
             "extra_outputs": extra,
             "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
             "points": cloud.len(),
+            "preset": ggl_core::sampler::Preset::from(args.preset),
             "settings": cfg,
             "seed": cfg.seed,
             "frame": { "center": frame.center, "scale": frame.scale },
             "samples": samples,
+            "spread": spread_stats,
             "total_seconds": total,
         });
         write_json_atomically(path, &report)?;

@@ -49,7 +49,9 @@ fn bounds(items: &[Drawable<'_>]) -> Aabb {
     let mut b = Aabb::empty();
     for item in items {
         match item {
-            Drawable::Mesh(m, _) => m.vertices.iter().for_each(|p| b.grow(p)),
+            Drawable::Mesh(m, _) | Drawable::ColoredMesh(m, _) => {
+                m.vertices.iter().for_each(|p| b.grow(p))
+            }
             Drawable::Points(c, _) => c.points.iter().for_each(|p| b.grow(p)),
         }
     }

@@ -9,6 +9,26 @@ pub enum Drawable<'a> {
     Mesh(&'a TriMesh, [u8; 3]),
     /// A point cloud drawn as small discs.
     Points(&'a PointCloud, [u8; 3]),
+    /// A shaded triangle mesh with a colour per vertex (one per entry of `vertices`); each
+    /// triangle takes the mean of its corners'.
+    ColoredMesh(&'a TriMesh, &'a [[u8; 3]]),
+}
+
+impl Drawable<'_> {
+    /// The unshaded colour of triangle `tri` of a mesh: the mesh's, or the mean of its
+    /// corners' (a corner without a colour counts as grey).
+    fn triangle_color(&self, tri: &[u32; 3]) -> [u8; 3] {
+        match self {
+            Drawable::Mesh(_, c) | Drawable::Points(_, c) => *c,
+            Drawable::ColoredMesh(_, colors) => {
+                let sum = tri.iter().fold([0u32; 3], |acc, &v| {
+                    let c = colors.get(v as usize).copied().unwrap_or([128; 3]);
+                    [0, 1, 2].map(|k| acc[k] + c[k] as u32)
+                });
+                sum.map(|s| (s / 3) as u8)
+            }
+        }
+    }
 }
 
 /// An orthographic view: looking from `direction` (a unit vector from the target towards
@@ -70,14 +90,17 @@ pub fn render_view(items: &[Drawable<'_>], view: &View, size: usize, splat_px: R
     let shade = |color: [u8; 3], k: Real| color.map(|c| (c as Real * k).clamp(0.0, 255.0) as u8);
     for item in items {
         match item {
-            Drawable::Mesh(mesh, color) => {
+            Drawable::Mesh(mesh, _) | Drawable::ColoredMesh(mesh, _) => {
                 let screen: Vec<(Real, Real, Real)> = mesh.vertices.iter().map(project).collect();
                 for (t, tri) in mesh.triangles.iter().enumerate() {
                     let n = mesh.triangle_normal(t);
                     // Back faces (seen from inside, e.g. through a hole) are drawn darker.
                     let facing = n.dot(&fwd);
                     let k = 0.25 + 0.75 * n.dot(&light).abs();
-                    let c = shade(*color, if facing >= 0.0 { k } else { k * 0.6 });
+                    let c = shade(
+                        item.triangle_color(tri),
+                        if facing >= 0.0 { k } else { k * 0.6 },
+                    );
                     let [a, b, cc] = tri.map(|v| screen[v as usize]);
                     fill_triangle(&mut img, &mut depth, a, b, cc, c);
                 }

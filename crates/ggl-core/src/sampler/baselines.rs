@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::Real;
 use crate::rng::GglRng;
+use crate::sampler::preset::PAPER_SPARSE;
 use crate::sampler::unconditional::pf_ode;
 use crate::sampler::{Adam, Guidance, NoisePredictor, StepInfo, TracePoint, karras};
 
@@ -80,11 +81,11 @@ pub struct DpsConfig {
 impl Default for DpsConfig {
     fn default() -> Self {
         DpsConfig {
-            steps: 500,
+            steps: PAPER_SPARSE.dps_steps,
             sigma_max: 10.0,
             sigma_min: 0.02,
             rho: 7.0,
-            lr: 0.05,
+            lr: PAPER_SPARSE.dps_lr,
             adam: true,
         }
     }
@@ -179,7 +180,7 @@ pub struct DapsConfig {
 impl Default for DapsConfig {
     fn default() -> Self {
         DapsConfig {
-            levels: 8,
+            levels: PAPER_SPARSE.daps_levels,
             inner_steps: 250,
             ode_steps: 50,
             sigma_max: 1.0,

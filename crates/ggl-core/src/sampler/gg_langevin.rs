@@ -3,6 +3,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::Real;
 use crate::rng::GglRng;
+use crate::sampler::preset::{PAPER_INCOMPLETE, PAPER_SPARSE, SamplerDefaults};
 use crate::sampler::{Adam, Guidance, NoisePredictor, SigmaSchedule, StepInfo, TracePoint};
 
 /// How the guidance gradient moves the latent.
@@ -35,23 +36,23 @@ pub struct GgLangevinConfig {
 }
 
 impl GgLangevinConfig {
-    /// The paper's settings for sparse scans.
+    /// The paper's settings for sparse scans ([`PAPER_SPARSE`]).
     pub fn sparse() -> Self {
-        GgLangevinConfig {
-            steps: 2000,
-            schedule: SigmaSchedule::Constant { sigma: 0.05 },
-            lr: 0.03,
-            guidance_step: GuidanceStep::Adam,
-            final_denoise: false,
-        }
+        Self::from_defaults(&PAPER_SPARSE)
     }
 
-    /// The paper's settings for incomplete scans.
+    /// The paper's settings for incomplete scans ([`PAPER_INCOMPLETE`]).
     pub fn incomplete() -> Self {
+        Self::from_defaults(&PAPER_INCOMPLETE)
+    }
+
+    /// The steps, schedule and step size of a row of the preset table, with Adam guidance and
+    /// no final denoising.
+    pub fn from_defaults(d: &SamplerDefaults) -> Self {
         GgLangevinConfig {
-            steps: 5000,
-            schedule: SigmaSchedule::incomplete(),
-            lr: 0.05,
+            steps: d.steps,
+            schedule: d.schedule(),
+            lr: d.lr,
             guidance_step: GuidanceStep::Adam,
             final_denoise: false,
         }

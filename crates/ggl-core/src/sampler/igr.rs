@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::{Point3, Real, Vector3};
 use crate::rng::GglRng;
+use crate::sampler::preset::PAPER_SPARSE;
 use crate::sampler::{Guidance, LatentSdf, LossAndGradient, LossWeights};
 
 /// The geometric guidance of GG-Langevin (IGR): `mean|f(x_i)|` on picked scan points plus
@@ -34,7 +35,7 @@ impl Default for IgrConfig {
             scan_points: 1024,
             uniform_points: 500,
             jitter: 0.01,
-            lambda: 0.1,
+            lambda: PAPER_SPARSE.lambda,
             mu: 0.0,
             alpha: 100.0,
         }

@@ -7,6 +7,7 @@ mod baselines;
 mod gg_langevin;
 mod igr;
 mod model;
+pub mod preset;
 mod schedule;
 mod unconditional;
 
@@ -15,6 +16,7 @@ pub use baselines::{DapsConfig, DpsConfig, MapConfig, daps, dps, map};
 pub use gg_langevin::{GgLangevinConfig, GuidanceStep, gg_langevin};
 pub use igr::{IgrConfig, IgrGuidance, igr_step};
 pub use model::{Guidance, LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
+pub use preset::{Preset, SamplerDefaults};
 pub use schedule::{SigmaSchedule, karras};
 pub use unconditional::{PriorSamplingConfig, sample_prior};
 

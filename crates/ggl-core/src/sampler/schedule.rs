@@ -24,13 +24,9 @@ pub enum SigmaSchedule {
 }
 
 impl SigmaSchedule {
-    /// The paper's schedule for incomplete scans.
+    /// The paper's schedule for incomplete scans: cosine from 0.2 to 0.02 over 4000 steps.
     pub fn incomplete() -> Self {
-        SigmaSchedule::Cosine {
-            start: 0.2,
-            end: 0.02,
-            length: 4000,
-        }
+        super::preset::PAPER_INCOMPLETE.schedule()
     }
 
     /// Sigma at step `k`.

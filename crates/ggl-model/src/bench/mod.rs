@@ -33,7 +33,7 @@ use crate::bench::guard::{catch_panic, into_inner, lock};
 use crate::fit::{IgrFitConfig, reconstruct_igr};
 use crate::latent::LatentModel;
 use crate::reconstruct::{MIN_POINTS, reconstruct};
-use crate::settings::{Overrides, SamplerKind, ScanMode, paper_config};
+use crate::settings::{Overrides, SamplerKind, ScanMode, reconstruct_config};
 use crate::{ModelError, Result};
 
 /// The input of a benchmark.
@@ -59,7 +59,8 @@ impl BenchInput {
         }
     }
 
-    fn settings(self) -> ScanMode {
+    /// The scan mode whose settings the samplers take (clean input takes the sparse ones).
+    pub fn settings(self) -> ScanMode {
         match self {
             BenchInput::Incomplete => ScanMode::Incomplete,
             _ => ScanMode::Sparse,
@@ -112,8 +113,8 @@ pub struct BenchConfig {
     pub input: BenchInput,
     /// The rows.
     pub methods: Vec<Method>,
-    /// The user's overrides of the paper's settings, the same for all samplers (except that
-    /// DPS keeps its 500 steps and its step size).
+    /// The preset and the user's overrides of it, the same for all samplers (except that DPS
+    /// keeps its noise levels and its step size).
     pub overrides: Overrides,
     /// Base seed of scans and samplers.
     pub seed: u64,
@@ -316,7 +317,7 @@ pub fn run_case(
                 lr: cfg.overrides.lr.filter(|_| !dps),
                 ..cfg.overrides
             };
-            paper_config(cfg.input.settings(), kind, &overrides).and_then(|mut rc| {
+            reconstruct_config(cfg.input.settings(), kind, &overrides).and_then(|mut rc| {
                 rc.seed = derive_seed(cfg.seed, &format!("bench-sampler/{}", shape.id));
                 rc.resolution = cfg.resolution;
                 let r = reconstruct(model, cloud, &rc, 0, &mut |_| {})?;
