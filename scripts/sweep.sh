@@ -2,9 +2,9 @@
 # A sweep of the samplers' settings on a fixed subset of the held-out shapes: one `ggl bench`
 # run per setting, then a table of the averaged rows.
 #   MODE=sparse|incomplete PER_CATEGORY=2 SAMPLERS=gg-langevin \
-#     scripts/sweep.sh "paper:" "lambda0.01:--lambda 0.01" "1000steps:--steps 1000" ...
+#     scripts/sweep.sh "tuned:" "paper:--preset paper" "lr0.02:--lr 0.02" ...
 # Each argument is NAME:OPTIONS, the options passed to `ggl bench` as they are (empty: the
-# paper's settings). Runs resume (the bench keeps finished cases); the table goes to
+# default preset, `tuned`). Runs resume (the bench keeps finished cases); the table goes to
 # $WORK/$MODE.md. Run from the repository root after `cargo build --release -p ggl-cli`.
 set -euo pipefail
 GGL=${GGL:-target/release/ggl}
@@ -34,7 +34,7 @@ for spec in "$@"; do
     --per-category "$PER_CATEGORY" --resolution 256 --pictures 0 \
     ${MODEL:+--model "$MODEL"} $opts --out "$WORK/$MODE/$name" >"$WORK/$MODE/$name.log" 2>&1
   # The averaged table's rows: | method | CD | CA | s / shape | shapes | failed |
-  awk -v n="$name" -v o="${opts:-paper}" -F'|' '
+  awk -v n="$name" -v o="${opts:-the preset}" -F'|' '
     /Averaged/ { on = 1 }
     on && /^\| [a-z]/ && !/\| method/ {
       gsub(/[ *]/, "", $2); gsub(/[ *]/, "", $3); gsub(/[ *]/, "", $4); gsub(/ /, "", $5)

@@ -128,14 +128,23 @@ pub const PAPER_INCOMPLETE: SamplerDefaults = SamplerDefaults {
 };
 
 /// The built-in model's sparse-scan settings (BENCHMARKS.md, "Choosing the defaults"): the
-/// paper's, which no setting of the sweep beat.
-pub const TUNED_SPARSE: SamplerDefaults = PAPER_SPARSE;
+/// paper's with a third of its guidance step. On 8 held-out shapes the paper's lr 0.03 gave
+/// CD x100 1.01 / CA 14.6 (rougher than the encoder's 1.20 / 12.4), lr 0.01 0.91 / 12.0; the
+/// paper's lambda stayed best (0.01: 1.88, 0.3: 1.38).
+pub const TUNED_SPARSE: SamplerDefaults = SamplerDefaults {
+    lr: 0.01,
+    ..PAPER_SPARSE
+};
 
 /// The built-in model's incomplete-scan settings (BENCHMARKS.md, "Choosing the defaults"): the
-/// paper's schedule, step size and lambda over 1000 steps instead of 5000. Along the longer
-/// chain the guidance keeps reshaping the field to the scan's noise at sigma = 0.02, where the
-/// built-in prior removes little of it.
+/// paper's schedule over 1000 steps instead of 5000, with lr 0.02 and lambda 0.03. On 4
+/// held-out shapes the paper's settings gave CD x100 4.84 / CA 34.7, 1000 steps 2.52 / 28.0,
+/// and 1000 steps at lr 0.02 and lambda 0.03 1.95 / 21.1 (the encoder: 6.01 / 24.7). Along the
+/// longer chain the guidance keeps reshaping the field to the scan's noise at sigma = 0.02,
+/// where the built-in prior removes little of it.
 pub const TUNED_INCOMPLETE: SamplerDefaults = SamplerDefaults {
     steps: 1000,
+    lr: 0.02,
+    lambda: 0.03,
     ..PAPER_INCOMPLETE
 };
