@@ -297,8 +297,8 @@ pub struct ReconstructArgs {
     /// incomplete scans (sigma annealed by a cosine, then held). --preset says whose.
     #[arg(long, default_value = "constant", value_parser = ["constant", "cosine"])]
     pub schedule: String,
-    #[arg(long, value_enum, default_value_t = PresetArg::Tuned, help = preset_help())]
-    pub preset: PresetArg,
+    #[command(flatten)]
+    pub settings: SamplerArgs,
     /// gg-langevin, map, dps, daps or encoder (with the learned model); with no model: poisson,
     /// screened Poisson reconstruction (normals estimated from the points and oriented along a
     /// spanning tree unless the input has them; the --poisson-* options), or igr, a neural
@@ -336,22 +336,6 @@ pub struct ReconstructArgs {
     /// Poisson: estimate normals even where the input has its own.
     #[arg(long)]
     pub poisson_estimate_normals: bool,
-    /// Sampler steps (default: the preset's).
-    #[arg(long)]
-    pub steps: Option<usize>,
-    /// Sigma of the constant schedule, or the start of the cosine one (default: the preset's).
-    #[arg(long)]
-    pub sigma: Option<f32>,
-    /// The end of the cosine schedule, which decays over 4/5 of the steps (default: the
-    /// preset's).
-    #[arg(long)]
-    pub sigma_end: Option<f32>,
-    /// Learning rate (beta) of the guidance step (default: the preset's).
-    #[arg(long)]
-    pub lr: Option<f32>,
-    /// Weight of the eikonal term (default: the preset's).
-    #[arg(long)]
-    pub lambda: Option<f32>,
     /// Weight of the Siren surface-area term.
     #[arg(long, default_value_t = 0.0)]
     pub mu: f32,
@@ -442,25 +426,9 @@ pub struct BenchArgs {
     /// Output folder; an interrupted run resumes from it.
     #[arg(long, default_value = "bench")]
     pub out: PathBuf,
-    #[arg(long, value_enum, default_value_t = PresetArg::Tuned, help = preset_help())]
-    pub preset: PresetArg,
-    /// Steps of GG-Langevin, MAP and DAPS (in all) instead of the preset's; DPS keeps its
-    /// noise levels.
-    #[arg(long)]
-    pub steps: Option<usize>,
-    /// Weight of the eikonal term instead of the preset's, for every sampler.
-    #[arg(long)]
-    pub lambda: Option<f32>,
-    /// Sigma of the constant schedule, or the start of the cosine one, instead of the
-    /// preset's.
-    #[arg(long)]
-    pub sigma: Option<f32>,
-    /// The end of the cosine schedule instead of the preset's (incomplete scans).
-    #[arg(long)]
-    pub sigma_end: Option<f32>,
-    /// Learning rate of the guidance step instead of the preset's (DPS keeps its own).
-    #[arg(long)]
-    pub lr: Option<f32>,
+    /// The settings of every sampler (DPS keeps its own noise levels and step size).
+    #[command(flatten)]
+    pub settings: SamplerArgs,
     /// Denoise GG-Langevin's last latent once with the prior (not in the paper).
     #[arg(long)]
     pub final_denoise: bool,
@@ -498,14 +466,8 @@ pub struct DemoArgs {
     /// sparse or incomplete scan (incomplete: the cosine schedule; sparse: the constant one).
     #[arg(long, default_value = "incomplete", value_parser = ["sparse", "incomplete"])]
     pub mode: String,
-    #[arg(long, value_enum, default_value_t = PresetArg::Tuned, help = preset_help())]
-    pub preset: PresetArg,
-    /// Sampler steps (default: the preset's).
-    #[arg(long)]
-    pub steps: Option<usize>,
-    /// Weight of the eikonal term (default: the preset's).
-    #[arg(long)]
-    pub lambda: Option<f32>,
+    #[command(flatten)]
+    pub settings: SamplerArgs,
     /// Seed of the scan and the sampler.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -528,6 +490,46 @@ pub enum FrameArg {
     /// Centre on the bounding box (a cloud in an arbitrary world frame).
     #[value(alias = "unit-sphere")]
     World,
+}
+
+/// The sampler settings that `reconstruct`, `demo` and `bench` share: a preset and the numbers
+/// that override it.
+#[derive(Debug, Args)]
+pub struct SamplerArgs {
+    #[arg(long, value_enum, default_value_t = PresetArg::Tuned, help = preset_help())]
+    pub preset: PresetArg,
+    /// Sampler steps (for DAPS: levels x inner steps in all; default: the preset's).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Sigma of the constant schedule, or the start of the cosine one (default: the preset's).
+    #[arg(long)]
+    pub sigma: Option<f32>,
+    /// The end of the cosine schedule, which decays over 4/5 of the steps (default: the
+    /// preset's).
+    #[arg(long)]
+    pub sigma_end: Option<f32>,
+    /// Learning rate (beta) of the guidance step (default: the preset's).
+    #[arg(long)]
+    pub lr: Option<f32>,
+    /// Weight of the eikonal term (default: the preset's).
+    #[arg(long)]
+    pub lambda: Option<f32>,
+}
+
+impl SamplerArgs {
+    /// The preset and its overrides; the other fields of [`ggl_model::settings::Overrides`]
+    /// take their defaults.
+    pub fn overrides(&self) -> ggl_model::settings::Overrides {
+        ggl_model::settings::Overrides {
+            preset: self.preset.into(),
+            steps: self.steps,
+            sigma: self.sigma,
+            sigma_end: self.sigma_end,
+            lr: self.lr,
+            lambda: self.lambda,
+            ..Default::default()
+        }
+    }
 }
 
 /// The choices of `--preset` ([`ggl_core::sampler::Preset`]).

@@ -39,15 +39,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         input,
         methods,
         overrides: Overrides {
-            preset: args.preset.into(),
-            steps: args.steps,
-            lambda: args.lambda,
-            sigma: args.sigma,
-            sigma_end: args.sigma_end,
-            lr: args.lr,
             final_denoise: args.final_denoise,
             smooth: args.smooth,
-            ..Default::default()
+            ..args.settings.overrides()
         },
         seed: args.seed,
         resolution: args.resolution,

@@ -8,7 +8,7 @@ use ggl_core::rng::derive_seed;
 use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use ggl_model::reconstruct::reconstruct;
-use ggl_model::settings::{Overrides, SamplerKind, reconstruct_config};
+use ggl_model::settings::{SamplerKind, reconstruct_config};
 use serde_json::json;
 
 use crate::cli::DemoArgs;
@@ -23,16 +23,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
     } else {
         ScanMode::Incomplete
     };
-    let mut cfg = reconstruct_config(
-        mode,
-        SamplerKind::GgLangevin,
-        &Overrides {
-            preset: args.preset.into(),
-            steps: args.steps,
-            lambda: args.lambda,
-            ..Default::default()
-        },
-    )?;
+    let mut cfg = reconstruct_config(mode, SamplerKind::GgLangevin, &args.settings.overrides())?;
     cfg.seed = args.seed;
     cfg.resolution = args.resolution;
     let model = model(args.model.as_deref())?;
@@ -102,7 +93,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         "shape": key.id(),
         "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
         "scan": record,
-        "preset": ggl_core::sampler::Preset::from(args.preset),
+        "preset": ggl_core::sampler::Preset::from(args.settings.preset),
         "settings": cfg,
         "seed": args.seed,
         "metrics": {

@@ -27,15 +27,10 @@ fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
         ScanMode::Sparse
     };
     let overrides = Overrides {
-        preset: args.preset.into(),
-        steps: args.steps,
-        sigma: args.sigma,
-        sigma_end: args.sigma_end,
-        lr: args.lr,
-        lambda: args.lambda,
         mu: Some(args.mu),
         final_denoise: args.final_denoise,
         smooth: args.smooth,
+        ..args.settings.overrides()
     };
     if args.final_denoise && args.sampler != "gg-langevin" {
         anyhow::bail!("--final-denoise applies to the gg-langevin sampler only");
@@ -245,7 +240,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
             "extra_outputs": extra,
             "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
             "points": cloud.len(),
-            "preset": ggl_core::sampler::Preset::from(args.preset),
+            "preset": ggl_core::sampler::Preset::from(args.settings.preset),
             "settings": cfg,
             "seed": cfg.seed,
             "frame": { "center": frame.center, "scale": frame.scale },

@@ -22,9 +22,9 @@ pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
             seed: args.seed,
             ..Default::default()
         },
-        steps: args.steps.unwrap_or(d.steps),
-        lr: args.lr.map_or(d.lr, f64::from),
-        lambda: args.lambda.unwrap_or(d.lambda),
+        steps: args.settings.steps.unwrap_or(d.steps),
+        lr: args.settings.lr.map_or(d.lr, f64::from),
+        lambda: args.settings.lambda.unwrap_or(d.lambda),
         points: args.igr_points,
         lr_half_life: args.igr_half_life,
         mu: args.mu,
