@@ -22,7 +22,10 @@
 # The held-out measurement is `ggl bench --samplers encoder` on the 20 test shapes of
 # BENCHMARKS.md, from clean input and from sparse scans, meshed at 256^3; each line of
 # training/vae/heldout.csv is one measurement: step, training hours, CD x100 and CA of each.
-# EVAL_MINUTES=0 trains without measuring.
+# EVAL_MINUTES=0 trains without measuring. A second run on the same data takes its own RUN
+# folder, CONFIG and SAVED folder: the fine-grid run of MODELS.md is
+#   RUN=runs/long/vae-fine CONFIG=configs/long-vae-fine.json SAVED=training/vae-fine \
+#     nohup scripts/train_long.sh train > runs/long/train-fine.log 2>&1 &
 set -euo pipefail
 GGL=${GGL:-target/release/ggl}
 WORK=${WORK:-runs/long}
@@ -31,7 +34,7 @@ SAVED=${SAVED:-training/vae}
 SHAPES=${SHAPES:-250}
 NEAR_STD=${NEAR_STD:-0.06}
 EVAL_MINUTES=${EVAL_MINUTES:-30}
-RUN="$WORK/vae"
+RUN=${RUN:-$WORK/vae}
 
 data() {
   [ -f "$WORK/synth/index.json" ] ||

@@ -5,9 +5,12 @@
 # skipped, an interrupted one resumes from its checkpoint. Run from the repository root after
 # `cargo build --release -p ggl-cli`:
 #   GGL=target/release/ggl WORK=runs/study scripts/vae_study.sh [VARIANT...]
+# PREPARED=DIR trains on a prepared folder of one's own instead (the long run's data for the
+# variants `long-*`, which are the long run's recipe with one change).
 set -euo pipefail
 GGL=${GGL:-target/release/ggl}
 WORK=${WORK:-runs/study}
+PREPARED=${PREPARED:-}
 VARIANTS=${*:-grid grid-cosine grid-eik0.05 vecset grid-freq4 grid-freq4-eik0.05 grid-freq4-near0.03 grid-freq4-near0.06 grid-freq4-near0.1 grid-freq4-near0.06-wide grid-freq4-near0.06-noise0.02 vecset-256x128 grid-freq4-eik0.1 vecset-eik0.05 grid16-freq4-near0.06}
 
 data() { # $1: near-surface offset std
@@ -28,7 +31,7 @@ for v in $VARIANTS; do
   run="$WORK/$v"
   near=0.01
   case $v in *near0.03*) near=0.03 ;; *near0.06*) near=0.06 ;; *near0.1*) near=0.1 ;; esac
-  prepared=$(data $near)
+  if [ -n "$PREPARED" ]; then prepared=$PREPARED; else prepared=$(data $near); fi
   steps=()
   if [ "$v" = grid-cosine ]; then
     # The cosine must end where the time budget does: as many steps as the constant-rate

@@ -391,38 +391,46 @@ fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
     };
     refuse_flat("poisson");
 
-    // IGR, a network fitted to the scan alone (a few steps of a small one here: the file
-    // and its report, not the fit's quality, which BENCHMARKS.md measures).
+    // IGR, a network fitted to the scan alone, and DiffCD, the same fit with the
+    // surface-to-scan term (a few steps of a small one here: the file and its report, not
+    // the fit's quality, which BENCHMARKS.md measures).
     let igr = dir.path().join("igr.ply");
-    let (out, stdout, stderr) = run(ggl()
-        .args([
-            "reconstruct",
-            "--sampler",
-            "igr",
-            "--steps",
-            "20",
-            "--igr-layers",
-            "2",
-            "--igr-width",
-            "32",
-            "--igr-points",
-            "256",
-            "--resolution",
-            "32",
-            "--input",
-        ])
-        .arg(&scan)
-        .arg("--output")
-        .arg(&igr)
-        .arg("--json")
-        .arg(&report));
-    assert!(out.status.success(), "{stderr}");
+    let fit = |sampler: &str, extra: &[&str]| -> (String, serde_json::Value) {
+        let (out, stdout, stderr) = run(ggl()
+            .args(["reconstruct", "--sampler", sampler, "--steps", "20"])
+            .args([
+                "--igr-layers",
+                "2",
+                "--igr-width",
+                "32",
+                "--igr-points",
+                "256",
+            ])
+            .args(["--resolution", "32"])
+            .args(extra)
+            .arg("--input")
+            .arg(&scan)
+            .arg("--output")
+            .arg(&igr)
+            .arg("--json")
+            .arg(&report));
+        assert!(out.status.success(), "{sampler}: {stderr}");
+        assert!(!read_mesh(&igr).unwrap().triangles.is_empty());
+        let r = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        (stdout, r)
+    };
+    let (stdout, r) = fit("igr", &[]);
     assert!(stdout.contains("IGR fit"), "{stdout}");
-    assert!(!read_mesh(&igr).unwrap().triangles.is_empty());
-    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     assert_eq!(r["settings"]["steps"], 20);
     assert_eq!(r["settings"]["net"]["width"], 32);
+    assert_eq!(r["settings"]["surface_to_scan"], 0.0);
     refuse_flat("igr");
+    let (stdout, r) = fit("diffcd", &["--diffcd-weight", "0.5"]);
+    assert!(stdout.contains("DiffCD fit"), "{stdout}");
+    assert_eq!(r["settings"]["surface_to_scan"], 0.5);
+    let traced = r["report"]["surface_to_scan"].as_array().unwrap();
+    assert!(!traced.is_empty() && traced.iter().all(|d| d.as_f64().unwrap() >= 0.0));
+    refuse_flat("diffcd");
 }
 
 #[test]

@@ -103,9 +103,17 @@ pub fn tiny_grid_vae() -> VaeConfig {
         cells: 2,
         features: 8,
         hidden: 16,
+        fine_features: 0,
     };
     VaeConfig {
         frequencies: 4,
         ..VaeConfig::grid(grid, 4, 16)
     }
+}
+
+/// [`tiny_grid_vae`] with a second, finer feature grid (8^3 cells of 8 channels).
+pub fn tiny_fine_grid_vae() -> VaeConfig {
+    let mut config = tiny_grid_vae();
+    config.grid.fine_features = 8;
+    config
 }

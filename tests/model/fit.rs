@@ -38,6 +38,21 @@ fn vals<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().try_to_vec::<f32>().unwrap()
 }
 
+/// A fit of 150 steps of 512 points with a network of 2 layers of 32: seconds, for tests.
+fn small_fit() -> IgrFitConfig {
+    IgrFitConfig {
+        net: SdfNetConfig {
+            layers: 2,
+            width: 32,
+            skip: 0,
+            ..Default::default()
+        },
+        steps: 150,
+        points: 512,
+        ..Default::default()
+    }
+}
+
 #[test]
 fn the_networks_gradient_matches_central_differences() {
     let net = SdfNet::new(&small(), &autodiff_device()).unwrap();
@@ -120,17 +135,7 @@ fn the_initial_network_is_close_to_the_sphere_and_a_fit_finds_another() {
     .unwrap();
     let cloud = sample_surface(&shifted, 2000, &mut ggl_core::rng::seeded(1)).unwrap();
     let cloud = PointCloud::new(cloud.points, None).unwrap();
-    let cfg = IgrFitConfig {
-        net: SdfNetConfig {
-            layers: 2,
-            width: 32,
-            skip: 0,
-            ..Default::default()
-        },
-        steps: 150,
-        points: 512,
-        ..Default::default()
-    };
+    let cfg = small_fit();
     let (net, report) = fit_igr(&cloud, &cfg, &autodiff_device(), &mut |_, _| {}).unwrap();
     let first = report.trace.first().unwrap().1;
     let last = report.trace.last().unwrap().1;
@@ -160,4 +165,95 @@ fn the_initial_network_is_close_to_the_sphere_and_a_fit_finds_another() {
     let (big, _) = reconstruct_igr(&far, &cfg, 32, &mut |_, _| {}).unwrap();
     let cx = big.vertices.iter().map(|v| v.x).sum::<f32>() / big.vertices.len() as f32;
     assert!((cx - 10.5).abs() < 0.5, "mean x {cx}");
+}
+
+/// DiffCD's pieces on a field whose answers are known, the distance to a sphere of radius 0.5:
+/// one Newton step lands on it, and a surface point with its nearest scan point 0.1 inside
+/// along the normal gets weight -1 (the surrogate's descent raises f there: the surface
+/// shrinks towards the scan), one with the scan point off to the side gets less.
+#[test]
+fn diffcds_newton_step_and_weights_on_a_sphere() {
+    use ggl_model::fit::diffcd::{newton_step, surface_to_scan_weights};
+    let x = [Point3::new(0.9, 0.0, 0.0), Point3::new(0.0, -0.2, 0.0)];
+    let f: Vec<f32> = x.iter().map(|p| p.coords.norm() - 0.5).collect();
+    let grad: Vec<f32> = x
+        .iter()
+        .flat_map(|p| {
+            let n = p.coords.normalize();
+            [n.x, n.y, n.z]
+        })
+        .collect();
+    let y = newton_step(&x, &f, &grad);
+    assert!(
+        (y[0] - Point3::new(0.5, 0.0, 0.0)).norm() < 1e-6,
+        "{:?}",
+        y[0]
+    );
+    assert!(
+        (y[1] - Point3::new(0.0, -0.5, 0.0)).norm() < 1e-6,
+        "{:?}",
+        y[1]
+    );
+    let scan = vec![Point3::new(0.4, 0.0, 0.0), Point3::new(0.1, -0.5, 0.0)];
+    let index = ggl_core::metrics::NearestNeighbors::new(&scan).unwrap();
+    let g_y = [1.0, 0.0, 0.0, 0.0, -1.0, 0.0];
+    let (c, distance) = surface_to_scan_weights(&y, &g_y, &scan, &index);
+    assert!((c[0] + 1.0).abs() < 1e-5, "weight {}", c[0]);
+    assert!(
+        c[1].abs() < 1e-5,
+        "a tangential offset does not move the surface: {}",
+        c[1]
+    );
+    assert!((distance - 0.1).abs() < 1e-5, "mean distance {distance}");
+}
+
+/// Points on the upper half of a sphere only: IGR's loss holds the zero set to the points but
+/// not away from them, so a fit started from the whole sphere keeps its lower half, far from
+/// every point; DiffCD's surface-to-scan term pulls it up towards the points. Its distance
+/// falls during the fit, and its mesh lies nearer the points than IGR's.
+#[test]
+fn diffcd_keeps_the_surface_nearer_the_points_than_igr() {
+    let field = |q: &[Point3]| -> Vec<f32> { q.iter().map(|p| p.coords.norm() - 0.5).collect() };
+    let (sphere, _) = ggl_core::marching_cubes::extract_dense(
+        &ggl_core::marching_cubes::GridSpec::cube(48),
+        &field,
+    )
+    .unwrap();
+    let cloud = sample_surface(&sphere, 4000, &mut ggl_core::rng::seeded(2)).unwrap();
+    let upper: Vec<Point3> = cloud.points.into_iter().filter(|p| p.z > 0.0).collect();
+    let cloud = PointCloud::new(upper, None).unwrap();
+    let igr = IgrFitConfig {
+        uniform_fraction: 0.5,
+        ..small_fit()
+    };
+    let diffcd = IgrFitConfig {
+        surface_to_scan: 1.0,
+        ..igr.clone()
+    };
+    let index = ggl_core::metrics::NearestNeighbors::new(&cloud.points).unwrap();
+    let mesh_to_points = |cfg: &IgrFitConfig| {
+        let (net, report) = fit_igr(&cloud, cfg, &autodiff_device(), &mut |_, _| {}).unwrap();
+        let mesh = mesh_net(&net, 48).unwrap();
+        let d = index.nearest(&mesh.vertices);
+        let mean = d.iter().map(|&(_, d)| d).sum::<f32>() / d.len() as f32;
+        (mean, report)
+    };
+    let (igr_d, igr_report) = mesh_to_points(&igr);
+    let (diffcd_d, report) = mesh_to_points(&diffcd);
+    assert!(igr_report.surface_to_scan.is_empty());
+    let (first, last) = (
+        report.surface_to_scan[0],
+        *report.surface_to_scan.last().unwrap(),
+    );
+    eprintln!(
+        "mesh to points: IGR {igr_d:.4}, DiffCD {diffcd_d:.4}; DiffCD's term {first:.4} -> {last:.4}"
+    );
+    assert!(
+        last < 0.5 * first,
+        "the surface-to-scan distance {first} -> {last}"
+    );
+    assert!(
+        diffcd_d < 0.8 * igr_d,
+        "DiffCD {diffcd_d} against IGR {igr_d}"
+    );
 }

@@ -32,6 +32,7 @@ fn vals(t: Tensor<2>) -> Vec<f32> {
 fn vae(config: &VaeConfig, device: &Device) -> Vae {
     device.seed(3);
     let v = Vae::new(config, device);
+    let v = ggl_model::vae::testing::randomise_fine_projection(v, 5);
     ggl_model::vae::testing::randomise_sdf_head(v, 7)
 }
 
@@ -104,20 +105,44 @@ fn spatial_gradient_check(config: &VaeConfig, h: f32) {
     );
 }
 
+/// The same with the finer feature grid, whose cells are half as wide.
+#[test]
+fn fine_grid_spatial_gradient_matches_central_differences() {
+    spatial_gradient_check(&crate::common::tiny_fine_grid_vae(), 1e-3);
+}
+
 #[test]
 fn eikonal_gradient_in_the_latent_matches_central_differences() {
     eikonal_gradient_check(&tiny());
 }
 
+/// Its convolutions amplified as the finer grid's below, for the same reason.
 #[test]
 fn grid_eikonal_gradient_in_the_latent_matches_central_differences() {
-    eikonal_gradient_check(&tiny_grid());
+    eikonal_gradient_check_at(&tiny_grid(), 2.0);
+}
+
+/// The finer grid's freshly initialised convolutions shrink the latent's features at each
+/// layer, and with them the eikonal term's dependence on the latent: convolutions with
+/// larger weights bring it back to where central differences resolve it.
+#[test]
+fn fine_grid_eikonal_gradient_in_the_latent_matches_central_differences() {
+    eikonal_gradient_check_at(&crate::common::tiny_fine_grid_vae(), 3.0);
 }
 
 fn eikonal_gradient_check(config: &VaeConfig) {
+    eikonal_gradient_check_at(config, 1.0);
+}
+
+/// The check with the grid decoder's convolutions amplified by `amplify`.
+fn eikonal_gradient_check_at(config: &VaeConfig, amplify: f32) {
+    // Initialisation draws from the device's one random stream: one test at a time.
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let device = Device::flex();
     let ad = device.clone().autodiff();
-    let vae_ad = vae(config, &ad);
+    let vae_ad = ggl_model::vae::testing::amplify_grid_decoder(vae(config, &ad), amplify);
     let x = tensor3(points(), [1, 20, 3], &ad);
     let eikonal = |vae: &Vae, z: Tensor<3>, x: Tensor<3>| -> Tensor<1> {
         let tokens = vae.decode_tokens(z);
@@ -135,12 +160,15 @@ fn eikonal_gradient_check(config: &VaeConfig) {
         .into_data()
         .try_to_vec::<f32>()
         .unwrap();
-    // Central differences with the same model (no gradient asked for).
+    // Central differences with the same model (no gradient asked for). The grid model's
+    // ReLUs make the term piecewise smooth in z: a component whose quotients at steps h and
+    // h/2 disagree straddles a kink and is skipped, and a third must remain.
     let z0 = latent(&device).into_data().try_to_vec::<f32>().unwrap();
     let h = 1e-2;
     let mut worst: f32 = 0.0;
     let mut scale: f32 = 0.0;
-    for i in (0..z0.len()).step_by(3) {
+    let (mut checked, mut tried) = (0, 0);
+    for i in 0..z0.len() {
         let at = |s: f32| {
             let mut z = z0.clone();
             z[i] += s;
@@ -149,11 +177,23 @@ fn eikonal_gradient_check(config: &VaeConfig) {
                 .try_to_vec::<f32>()
                 .unwrap()[0]
         };
-        let fd = (at(h) - at(-h)) / (2.0 * h);
+        let quotient = |h: f32| (at(h) - at(-h)) / (2.0 * h);
+        let (fd, half) = (quotient(h), quotient(h / 2.0));
+        tried += 1;
+        if (fd - half).abs() > 0.01 * fd.abs() + 1e-6 {
+            continue;
+        }
+        checked += 1;
         worst = worst.max((fd - gz[i]).abs());
         scale = scale.max(fd.abs());
     }
-    eprintln!("d eikonal/dz: largest difference {worst:.2e}, gradient scale {scale:.3}");
+    eprintln!(
+        "d eikonal/dz: {checked} of {tried} components smooth, largest difference {worst:.2e}, gradient scale {scale:.2e}"
+    );
+    assert!(
+        checked >= 8 && 3 * checked >= tried,
+        "only {checked} of {tried} components are smooth"
+    );
     assert!(
         scale > 1e-4,
         "eikonal gradient is trivially small ({scale})"

@@ -198,3 +198,54 @@ fn a_model_folder_without_a_prior_serves_the_encoder_only() {
         assert!(!e.to_string().contains("prior"), "{e}");
     }
 }
+
+/// A grid model's weights start a model with the finer grid (`ggl train vae --init`): the
+/// finer grid's projection starts at zero, so the new model's field is the old one's until
+/// training moves it; the other way round, a file with tensors the model lacks is refused.
+#[test]
+fn a_grid_models_weights_start_the_same_model_with_a_finer_grid() {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let device = Device::flex();
+    let coarse_cfg = crate::common::tiny_grid_vae();
+    let fine_cfg = crate::common::tiny_fine_grid_vae();
+    device.seed(8);
+    let coarse = ggl_model::vae::testing::randomise_sdf_head(Vae::new(&coarse_cfg, &device), 3);
+    let bytes = ggl_model::run::Weights::to_weights(&coarse).unwrap();
+    device.seed(9);
+    let fine = Vae::new(&fine_cfg, &device)
+        .with_partial_weights(&bytes, "coarse.bpk")
+        .unwrap();
+    let z = Tensor::<3>::from_data(
+        TensorData::new(
+            normal(coarse_cfg.latent_len(), 4),
+            [1, coarse_cfg.tokens, coarse_cfg.channels],
+        ),
+        &device,
+    );
+    let x = Tensor::<3>::from_data(TensorData::new(normal(300, 5), [1, 100, 3]), &device);
+    let field = |v: &Vae| {
+        v.sdf(&v.decode_tokens(z.clone()), x.clone().mul_scalar(0.4))
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap()
+    };
+    let (a, b) = (field(&coarse), field(&fine));
+    assert!(a.iter().any(|v| *v != 0.0));
+    for (p, q) in a.iter().zip(&b) {
+        assert!((p - q).abs() < 1e-6, "{p} against {q}");
+    }
+    // The finer grid does change the field once its projection is not zero.
+    let moved = field(&ggl_model::vae::testing::randomise_fine_projection(
+        fine.clone(),
+        1,
+    ));
+    assert!(a.iter().zip(&moved).any(|(p, q)| (p - q).abs() > 1e-4));
+    // Weights with the finer grid do not go into a model without it.
+    let fine_bytes = ggl_model::run::Weights::to_weights(&fine).unwrap();
+    let err = Vae::new(&coarse_cfg, &device)
+        .with_partial_weights(&fine_bytes, "fine.bpk")
+        .unwrap_err();
+    assert!(err.to_string().contains("fine.bpk"), "{err}");
+}

@@ -86,6 +86,7 @@ fn small_grid_vae() -> VaeConfig {
         cells: 4,
         features: 8,
         hidden: 16,
+        fine_features: 0,
     };
     VaeConfig {
         frequencies: 4,

@@ -250,6 +250,10 @@ pub struct TrainVaeArgs {
     /// Continue the run in --out from its last checkpoint.
     #[arg(long)]
     pub resume: bool,
+    /// Start from the weights of this VAE folder (model.bpk) instead of a fresh model, for
+    /// the parameters the two share (overrides the config's "init"; ignored with --resume).
+    #[arg(long)]
+    pub init: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -303,8 +307,9 @@ pub struct ReconstructArgs {
     /// screened Poisson reconstruction (normals estimated from the points and oriented along a
     /// spanning tree unless the input has them; the --poisson-* options), or igr, a neural
     /// signed distance fitted to the points alone (IGR; --steps, --lr and --lambda apply, and
-    /// the --igr-* options).
-    #[arg(long, default_value = "gg-langevin", value_parser = ["gg-langevin", "map", "dps", "daps", "encoder", "poisson", "igr"])]
+    /// the --igr-* options), or diffcd, the same fit with DiffCD's symmetric Chamfer loss
+    /// (IGR's terms and the distance from the zero set to the points; --diffcd-weight).
+    #[arg(long, default_value = "gg-langevin", value_parser = ["gg-langevin", "map", "dps", "daps", "encoder", "poisson", "igr", "diffcd"])]
     pub sampler: String,
     /// IGR: hidden layers of the network, the point fed again at the middle one (IGR's
     /// paper: 8).
@@ -319,6 +324,10 @@ pub struct ReconstructArgs {
     /// IGR: steps over which the learning rate halves (IGR's paper: 2000).
     #[arg(long, default_value_t = 2000)]
     pub igr_half_life: usize,
+    /// DiffCD: weight of the surface-to-points half of the Chamfer distance (the points-to-
+    /// surface half, IGR's |f|, has weight 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub diffcd_weight: f32,
     /// Poisson: the finest grid has 2^DEPTH cells across the points' box (Open3D's depth).
     #[arg(long, default_value_t = 8)]
     pub poisson_depth: usize,
@@ -416,8 +425,8 @@ pub struct BenchArgs {
     #[arg(long, default_value = "sparse", value_parser = ["sparse", "incomplete", "clean"])]
     pub mode: String,
     /// Comma-separated: gg-langevin, map, dps, daps, encoder; poisson (screened Poisson with
-    /// normals from the points) and igr (a network fitted to the scan alone), which need no
-    /// model; sphere (a trivial reference).
+    /// normals from the points), igr and diffcd (a network fitted to the scan alone, with
+    /// IGR's or DiffCD's loss), which need no model; sphere (a trivial reference).
     #[arg(long, default_value = "encoder,map,dps,daps,gg-langevin")]
     pub samplers: String,
     /// Shapes per category (the first in id order; 0: all).

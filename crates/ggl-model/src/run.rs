@@ -46,12 +46,22 @@ pub trait Weights: Module {
 /// Load burnpack `bytes` into `module` (freshly built from its config); `what` names the source
 /// in errors.
 pub fn module_from_bytes<M: Module>(module: M, bytes: &[u8], what: &str) -> Result<M> {
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec())).map_err(|e| {
-        ModelError::Weights {
+    load_bytes(module, bytes, what, false)
+}
+
+/// The same, where `module` may have parameters that `bytes` lacks (they keep their values);
+/// every tensor of `bytes` must still fit one of the module's.
+pub fn module_from_bytes_partial<M: Module>(module: M, bytes: &[u8], what: &str) -> Result<M> {
+    load_bytes(module, bytes, what, true)
+}
+
+fn load_bytes<M: Module>(module: M, bytes: &[u8], what: &str, partial: bool) -> Result<M> {
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| ModelError::Weights {
             what: what.to_string(),
             message: e.to_string(),
-        }
-    })?;
+        })?
+        .allow_partial(partial);
     module
         .try_load_record(record)
         .map_err(|e| ModelError::Weights {

@@ -147,7 +147,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     if args.sampler == "poisson" {
         return crate::commands::reconstruct_poisson::run(args);
     }
-    if args.sampler == "igr" {
+    if args.sampler == "igr" || args.sampler == "diffcd" {
         return crate::commands::reconstruct_igr::run(args);
     }
     let started = Instant::now();

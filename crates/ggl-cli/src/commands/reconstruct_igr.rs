@@ -1,4 +1,5 @@
-//! `ggl reconstruct --sampler igr`: a neural signed distance fitted to the cloud alone (IGR).
+//! `ggl reconstruct --sampler igr|diffcd`: a neural signed distance fitted to the cloud alone,
+//! with IGR's loss or DiffCD's.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -10,9 +11,16 @@ use crate::cli::ReconstructArgs;
 use crate::commands::reconstruct::{check_mesh_output, write_fit_report, write_preview};
 use crate::progress::bar;
 
-/// The fit's settings: IGR's defaults with the user's overrides.
+/// The fit's settings: IGR's or DiffCD's defaults with the user's overrides.
 pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
-    let d = IgrFitConfig::default();
+    let d = if args.sampler == "diffcd" {
+        IgrFitConfig {
+            surface_to_scan: args.diffcd_weight,
+            ..IgrFitConfig::diffcd()
+        }
+    } else {
+        IgrFitConfig::default()
+    };
     IgrFitConfig {
         net: SdfNetConfig {
             layers: args.igr_layers,
@@ -42,7 +50,12 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     let cfg = config(args);
     cfg.validate()?;
     let cloud = read_point_cloud(&args.input)?;
-    let pb = bar(cfg.steps as u64, "IGR fit");
+    let name = if cfg.surface_to_scan > 0.0 {
+        "DiffCD"
+    } else {
+        "IGR"
+    };
+    let pb = bar(cfg.steps as u64, &format!("{name} fit"));
     let (mesh, report) = reconstruct_igr(&cloud, &cfg, args.resolution, &mut |step, loss| {
         pb.set_position(step as u64 + 1);
         pb.set_message(format!("loss {loss:.4}"));
@@ -51,12 +64,12 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     pb.finish_and_clear();
     write_mesh(&args.output, &mesh)?;
     if let Some(path) = &args.preview {
-        write_preview(path, &cloud, "igr", &mesh)?;
+        write_preview(path, &cloud, &args.sampler, &mesh)?;
     }
     let total = started.elapsed().as_secs_f64();
     write_fit_report(args, cloud.len(), &cfg, &report, &mesh, total)?;
     println!(
-        "wrote {} ({} vertices, {} triangles) in {:.1} s: IGR fit {:.1} s ({} steps), meshing {:.1} s",
+        "wrote {} ({} vertices, {} triangles) in {:.1} s: {name} fit {:.1} s ({} steps), meshing {:.1} s",
         args.output.display(),
         mesh.vertices.len(),
         mesh.triangles.len(),

@@ -104,6 +104,9 @@ pub fn vae(args: &TrainVaeArgs) -> anyhow::Result<ExitCode> {
         }
         train.shards = s;
     }
+    if let Some(dir) = &args.init {
+        train.init = Some(dir.clone());
+    }
     let pb = bar(train.steps);
     let summary = train_vae(
         &args.data,

@@ -82,6 +82,8 @@ pub enum Method {
     /// A network fitted to the input alone with IGR's loss and its defaults
     /// ([`crate::fit::reconstruct_igr`]): no learned model.
     Igr,
+    /// The same fit with DiffCD's loss ([`crate::fit::IgrFitConfig::diffcd`]).
+    DiffCd,
 }
 
 impl Method {
@@ -92,6 +94,7 @@ impl Method {
             Method::Sphere => "sphere",
             Method::Poisson => "poisson",
             Method::Igr => "igr",
+            Method::DiffCd => "diffcd",
         }
     }
 
@@ -101,6 +104,7 @@ impl Method {
             "sphere" => Ok(Method::Sphere),
             "poisson" => Ok(Method::Poisson),
             "igr" => Ok(Method::Igr),
+            "diffcd" => Ok(Method::DiffCd),
             _ => s.parse().map(Method::Sampler),
         }
     }
@@ -301,10 +305,15 @@ pub fn run_case(
     let mesh = catch_panic(&what, || match method {
         Method::Sphere => sphere(cloud, cfg.resolution),
         Method::Poisson => Ok(poisson_reconstruct(cloud, &PoissonConfig::default())?.0),
-        Method::Igr => {
+        Method::Igr | Method::DiffCd => {
+            let base = if method == Method::DiffCd {
+                IgrFitConfig::diffcd()
+            } else {
+                IgrFitConfig::default()
+            };
             let fit = IgrFitConfig {
-                seed: derive_seed(cfg.seed, &format!("bench-igr/{}", shape.id)),
-                ..Default::default()
+                seed: derive_seed(cfg.seed, &format!("bench-{}/{}", method.name(), shape.id)),
+                ..base
             };
             reconstruct_igr(cloud, &fit, cfg.resolution, &mut |_, _| {}).map(|(m, _)| m)
         }

@@ -22,6 +22,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::device::default_device;
+use crate::fit::diffcd::{project_to_zero_set, surface_to_scan_weights};
 use crate::fit::net::{SdfNet, SdfNetConfig};
 use crate::{ModelError, Result};
 
@@ -53,6 +54,15 @@ pub struct IgrFitConfig {
     pub mu: f32,
     /// Its sharpness alpha (SIREN: 100).
     pub alpha: f32,
+    /// Weight of DiffCD's surface-to-scan term, the mean distance from the zero set to the
+    /// cloud ([`crate::fit::diffcd`]): 0 for IGR, 1 for DiffCD (the symmetric Chamfer
+    /// distance, both halves weighted alike).
+    pub surface_to_scan: f32,
+    /// Newton steps that move the eikonal points onto the zero set for that term. Default 2.
+    pub newton_steps: usize,
+    /// Zero-set points whose last Newton residual `|f| / |grad f|` is above this are not
+    /// on the surface yet and are left out of the term. Default 0.02.
+    pub newton_tolerance: f32,
     /// Seed of the points drawn at each step.
     pub seed: u64,
 }
@@ -71,7 +81,20 @@ impl Default for IgrFitConfig {
             uniform_fraction: 0.125,
             mu: 0.0,
             alpha: 100.0,
+            surface_to_scan: 0.0,
+            newton_steps: 2,
+            newton_tolerance: 0.02,
             seed: 0,
+        }
+    }
+}
+
+impl IgrFitConfig {
+    /// DiffCD's fit: IGR's with the surface-to-scan term at weight 1.
+    pub fn diffcd() -> Self {
+        IgrFitConfig {
+            surface_to_scan: 1.0,
+            ..Default::default()
         }
     }
 }
@@ -97,6 +120,17 @@ impl IgrFitConfig {
         if !(0.0..=4.0).contains(&self.uniform_fraction) || self.jitter_neighbor == 0 {
             return bad("uniform_fraction must be in 0..=4 and jitter_neighbor at least 1");
         }
+        if !(self.surface_to_scan >= 0.0 && self.surface_to_scan.is_finite()) {
+            return bad("the surface-to-scan weight must be finite and non-negative");
+        }
+        if self.surface_to_scan > 0.0
+            && (self.newton_steps == 0
+                || !(self.newton_tolerance.is_finite() && self.newton_tolerance > 0.0))
+        {
+            return bad(
+                "the surface-to-scan term needs at least 1 Newton step and a positive tolerance",
+            );
+        }
         Ok(())
     }
 }
@@ -108,6 +142,8 @@ pub struct IgrFitReport {
     pub steps: usize,
     /// `(step, loss, surface term, eikonal term)` every 50 steps and at the end.
     pub trace: Vec<(usize, f32, f32, f32)>,
+    /// DiffCD's surface-to-scan distance at the same steps (empty for IGR).
+    pub surface_to_scan: Vec<f32>,
     /// Seconds of fitting.
     pub fit_s: f64,
     /// Seconds of meshing.
@@ -151,6 +187,14 @@ pub fn fit_igr(
     ggl_core::surface::normals::check_cloud(pts, MIN_FIT_POINTS)?;
     let started = Instant::now();
     let spread = local_spread(pts, config.jitter_neighbor)?;
+    let diffcd = config.surface_to_scan > 0.0;
+    let scan_index = if diffcd {
+        Some(NearestNeighbors::new(pts)?)
+    } else {
+        None
+    };
+    let plain = default_device();
+    let mut to_scan_trace = Vec::new();
     let mut net = SdfNet::new(&config.net, device)?;
     let mut optim = AdamConfig::new().init();
     let mut rng = seeded(derive_seed(config.seed, "igr-fit"));
@@ -175,9 +219,17 @@ pub fn fit_igr(
                 rng.random_range(-1.0..1.0),
             )
         }));
-        // One pass over both sets: the surface points first.
+        // DiffCD: the eikonal points moved onto the current zero set.
+        let zero_set = if diffcd {
+            project_to_zero_set(&net.valid(), &eik, config.newton_steps, &plain)
+        } else {
+            Vec::new()
+        };
+        // One pass over all three sets: the cloud's points, the eikonal points, the zero set.
+        let (e_start, z_start) = (n, n + eik.len());
         let mut all = surface;
         all.extend_from_slice(&eik);
+        all.extend_from_slice(&zero_set);
         let (f, grad) = net.forward_with_gradient(tensor2(&all, device));
         let on_surface = f.clone().slice(0..n).abs().mean();
         let norm = grad
@@ -187,15 +239,22 @@ pub fn fit_igr(
             .sqrt()
             .squeeze_dim::<1>(1);
         let eikonal = norm
-            .slice(n..all.len())
+            .slice(e_start..z_start)
             .sub_scalar(1.0)
             .powi_scalar(2)
             .mean();
         let mut loss = on_surface.clone() + eikonal.clone().mul_scalar(config.lambda);
+        let mut to_scan = None;
+        if let Some(index) = &scan_index {
+            let (loss_term, distance) =
+                surface_to_scan_term(&f, &grad, &zero_set, z_start, pts, index, config);
+            loss = loss + loss_term.mul_scalar(config.surface_to_scan);
+            to_scan = Some(distance);
+        }
         if config.mu > 0.0 && uniform > 0 {
             let off = f
                 .clone()
-                .slice(2 * n..all.len())
+                .slice(e_start + n..z_start)
                 .abs()
                 .mul_scalar(-config.alpha)
                 .exp()
@@ -217,6 +276,7 @@ pub fn fit_igr(
         }
         if step % 50 == 0 || step + 1 == config.steps {
             trace.push((step, l, value(&on_surface), value(&eikonal)));
+            to_scan_trace.extend(to_scan);
         }
         let lr = config.lr * 0.5f64.powf(step as f64 / config.lr_half_life as f64);
         let grads = GradientsParams::from_grads(loss.backward(), &net);
@@ -226,10 +286,41 @@ pub fn fit_igr(
     let report = IgrFitReport {
         steps: config.steps,
         trace,
+        surface_to_scan: to_scan_trace,
         fit_s: started.elapsed().as_secs_f64(),
         mesh_s: 0.0,
     };
     Ok((net.valid(), report))
+}
+
+/// DiffCD's surrogate `mean_j c_j f(y_j)` over the zero-set points `y` (rows from `start` of
+/// the pass's values `f` and gradients `grad`), the points whose Newton residual is above the
+/// tolerance left out; and the surface-to-scan distance.
+fn surface_to_scan_term(
+    f: &Tensor<1>,
+    grad: &Tensor<2>,
+    y: &[Point3],
+    start: usize,
+    points: &[Point3],
+    index: &NearestNeighbors,
+    config: &IgrFitConfig,
+) -> (Tensor<1>, f32) {
+    let end = start + y.len();
+    let fy = f.clone().slice(start..end);
+    let values = fy.clone().into_data().try_to_vec::<f32>().expect("f32");
+    let g = grad.clone().slice(start..end);
+    let g = g.into_data().try_to_vec::<f32>().expect("f32");
+    let (mut c, distance) = surface_to_scan_weights(y, &g, points, index);
+    for (j, w) in c.iter_mut().enumerate() {
+        let norm = (g[3 * j].powi(2) + g[3 * j + 1].powi(2) + g[3 * j + 2].powi(2)).sqrt();
+        let residual = values[j].abs();
+        if residual.is_nan() || residual > config.newton_tolerance * norm {
+            *w = 0.0;
+        }
+    }
+    let m = y.len().max(1) as f32;
+    let c = Tensor::<1>::from_data(TensorData::new(c, [y.len()]), &fy.device());
+    ((fy * c).sum().div_scalar(m), distance)
 }
 
 /// The zero level set of a fitted network over `[-1, 1]^3`, by hierarchical marching cubes.

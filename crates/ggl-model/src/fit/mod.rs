@@ -1,6 +1,7 @@
 //! Per-shape fits with no learned prior, the paper's optimisation baselines: a neural signed
 //! distance function trained on one point cloud alone.
 
+pub mod diffcd;
 mod igr;
 mod net;
 

@@ -1,6 +1,6 @@
 //! Training the VAE: `ggl train vae`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use burn::optim::AdamWConfig;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -9,7 +9,7 @@ use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::run::write_config;
+use crate::run::{WEIGHTS_FILE, write_config};
 use crate::train::data::{BatchConfig, ShapeSet, draw_shape_batch};
 use crate::train::session::{LoopSettings, open_run, run_steps, sharded};
 use crate::train::{LrDecay, LrSchedule, StepReport, TrainSummary};
@@ -63,6 +63,11 @@ pub struct TrainVaeConfig {
     /// they reproduce.
     #[serde(default = "one_shard")]
     pub shards: usize,
+    /// A VAE folder (`model.bpk` and `config.json`, as `ggl train vae` writes) whose weights
+    /// start the run instead of a fresh initialisation, for parameters the two models share;
+    /// parameters it lacks (a finer feature grid added to a grid model) keep their fresh
+    /// values. Ignored on resume. Default none.
+    pub init: Option<PathBuf>,
 }
 
 fn one_shard() -> usize {
@@ -89,6 +94,7 @@ impl Default for TrainVaeConfig {
             max_seconds: None,
             data: BatchConfig::default(),
             shards: 2,
+            init: None,
         }
     }
 }
@@ -260,6 +266,17 @@ pub fn train_vae(
         let first = draw_vae_batch(&set, &vc, &tc, 0)?;
         let _ = vae_loss(&vae, &first, 0..tc.batch.min(1), &vc, &tc, device);
     }
+    let vae = match (&ckpt, &tc.init) {
+        (None, Some(dir)) => {
+            let path = dir.join(WEIGHTS_FILE);
+            let bytes = std::fs::read(&path).map_err(|e| ModelError::Io {
+                path: path.clone(),
+                source: e,
+            })?;
+            vae.with_partial_weights(&bytes, &path.display().to_string())?
+        }
+        _ => vae,
+    };
     let optim = AdamWConfig::new()
         .with_beta_1(tc.betas.0)
         .with_beta_2(tc.betas.1)

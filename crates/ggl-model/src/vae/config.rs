@@ -25,6 +25,14 @@ pub struct GridConfig {
     pub features: usize,
     /// Hidden width of the read-out MLP (two hidden layers). Default 64.
     pub hidden: usize,
+    /// Channels of a second, finer feature grid (`4 * cells` per axis: a transposed
+    /// convolution doubles the first grid, a convolution follows), whose interpolated
+    /// features are projected to `features` channels and added to the first grid's; 0 (the
+    /// default) for none. The latent stays `cells^3`: the finer grid gives the read-out
+    /// detail below the first grid's cell (a chair's slats). The projection starts at zero,
+    /// so the model starts as the same model without it, and a run of one can go on as the
+    /// other (`ggl train vae --init`).
+    pub fine_features: usize,
 }
 
 impl Default for GridConfig {
@@ -33,6 +41,7 @@ impl Default for GridConfig {
             cells: 8,
             features: 32,
             hidden: 64,
+            fine_features: 0,
         }
     }
 }

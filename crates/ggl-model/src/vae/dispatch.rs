@@ -5,13 +5,16 @@ use burn::module::Module;
 use burn::tensor::{Device, Tensor};
 
 use crate::Result;
-use crate::run::{Weights, module_from_bytes, module_to_bytes};
+use crate::run::{Weights, module_from_bytes, module_from_bytes_partial, module_to_bytes};
 use crate::vae::decoder::VecSetTokens;
 use crate::vae::grid::{FeatureGrid, GridVae};
 use crate::vae::{Posterior, VaeArchitecture, VaeConfig, VecSetVae};
 
 /// A VAE: point clouds to latents `[B, M, C]`, latents to signed distance.
 #[derive(Module, Debug)]
+// A process holds one or two VAEs: the variants' sizes do not matter, boxing would only add
+// an indirection to every call.
+#[allow(clippy::large_enum_variant)]
 pub enum Vae {
     /// The rebalanced VecSet.
     VecSet(VecSetVae),
@@ -91,6 +94,18 @@ impl Vae {
 
 /// The weights file holds the architecture's own module, without the enum's variant name in
 /// the parameter paths, so that VecSet weights saved before the grid existed still load.
+impl Vae {
+    /// Load the weights of a model that shares this one's parameters but may lack some
+    /// (a grid model without the finer grid into one with it): the missing ones keep their
+    /// initialisation.
+    pub fn with_partial_weights(self, bytes: &[u8], what: &str) -> Result<Self> {
+        Ok(match self {
+            Vae::VecSet(v) => Vae::VecSet(module_from_bytes_partial(v, bytes, what)?),
+            Vae::Grid(v) => Vae::Grid(module_from_bytes_partial(v, bytes, what)?),
+        })
+    }
+}
+
 impl Weights for Vae {
     fn to_weights(&self) -> Result<Vec<u8>> {
         match self {

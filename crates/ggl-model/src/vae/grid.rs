@@ -28,6 +28,12 @@ pub struct GridVae {
     pub(crate) from_latent: Conv3d,
     pub(crate) upsample: ConvTranspose3d,
     pub(crate) feature_conv: Conv3d,
+    /// With `fine_features`: a second doubling of the feature grid (to `4 * cells` per axis),
+    /// a convolution there, and the projection of its interpolated features that is added to
+    /// the first grid's (zero at the start, so a model loaded without them is unchanged).
+    pub(crate) fine_upsample: Option<ConvTranspose3d>,
+    pub(crate) fine_conv: Option<Conv3d>,
+    pub(crate) fine_proj: Option<Linear>,
     /// Fourier features of the query, projected to the feature grid's channels.
     pub(crate) query_embed: PointEmbed,
     pub(crate) mlp: [Linear; 2],
@@ -35,13 +41,16 @@ pub struct GridVae {
     cells: usize,
 }
 
-/// The decoder's latent-only part: the feature grid, one row per fine cell.
+/// The decoder's latent-only part: the feature grid, one row per cell, and the finer grid
+/// when the model has one.
 #[derive(Clone, Debug)]
 pub struct FeatureGrid {
     /// `[B * S^3, F]`, row `b * S^3 + (i * S + j) * S + k` for the cell at `(i, j, k)`.
     rows: Tensor<2>,
     /// Cells per axis `S` of the feature grid.
     size: usize,
+    /// The finer grid's rows `[B * (2S)^3, F']`, laid out alike.
+    fine: Option<Tensor<2>>,
 }
 
 fn conv(c_in: usize, c_out: usize, kernel: usize, device: &Device) -> Conv3d {
@@ -135,6 +144,12 @@ impl GridVae {
         let g = &config.grid;
         let (w, c, f, h) = (config.width, config.channels, g.features, g.hidden);
         let lin = |i: usize, o: usize| LinearConfig::new(i, o).init(device);
+        let up = |i: usize, o: usize| {
+            ConvTranspose3dConfig::new([i, o], [2; 3])
+                .with_stride([2; 3])
+                .init(device)
+        };
+        let fine = g.fine_features;
         GridVae {
             point_embed: PointEmbed::new(config.frequencies, w, device),
             point_mlp: [lin(w, w), lin(w, w)],
@@ -142,10 +157,16 @@ impl GridVae {
             to_mean: conv(w, c, 1, device),
             to_log_var: conv(w, c, 1, device),
             from_latent: conv(c, w, 3, device),
-            upsample: ConvTranspose3dConfig::new([w, f], [2; 3])
-                .with_stride([2; 3])
-                .init(device),
+            upsample: up(w, f),
             feature_conv: conv(f, f, 3, device),
+            fine_upsample: (fine > 0).then(|| up(f, fine)),
+            fine_conv: (fine > 0).then(|| conv(fine, fine, 3, device)),
+            fine_proj: (fine > 0).then(|| {
+                LinearConfig::new(fine, f)
+                    .with_bias(false)
+                    .with_initializer(burn::nn::Initializer::Zeros)
+                    .init(device)
+            }),
             query_embed: PointEmbed::new(config.frequencies, f, device),
             mlp: [lin(2 * f, h), lin(h, h)],
             to_sdf: lin(h, 1),
@@ -207,32 +228,33 @@ impl GridVae {
     pub fn decode_grid(&self, z: Tensor<3>) -> FeatureGrid {
         let v = relu(self.from_latent.forward(tokens_to_volume(z, self.cells)));
         let v = self.feature_conv.forward(relu(self.upsample.forward(v)));
-        let t = volume_to_tokens(v); // [B, S^3, F]
-        let [b, s3, f] = t.dims();
+        let fine = match (&self.fine_upsample, &self.fine_conv) {
+            (Some(up), Some(conv)) => {
+                Some(rows_of(conv.forward(relu(up.forward(relu(v.clone()))))))
+            }
+            _ => None,
+        };
         FeatureGrid {
-            rows: t.reshape([b * s3, f]),
+            rows: rows_of(v),
             size: 2 * self.cells,
+            fine,
         }
     }
 
+    /// The features at `x`: the first grid's, plus the finer grid's projected (a linear map,
+    /// so its tangents are the projected tangents).
     fn interpolate(&self, grid: &FeatureGrid, x: &Tensor<3>, with_tangents: bool) -> Interp {
-        let [b, n, _] = x.dims();
-        let device = x.device();
-        let c = corners(&xyz(x), n, grid.size, with_tangents);
-        let f = grid.rows.dims()[1];
-        let rows = Tensor::<1, Int>::from_data(TensorData::new(c.rows, [b * n * 8]), &device);
-        let gathered = grid.rows.clone().select(0, rows).reshape([b * n, 8, f]);
-        let w = Tensor::<3>::from_data(TensorData::new(c.weights, [b * n, 8, 1]), &device);
-        let features = (gathered.clone() * w).sum_dim(1).reshape([b, n, f]);
-        let tangents = with_tangents.then(|| {
-            let dw = Tensor::<4>::from_data(TensorData::new(c.tangents, [b * n, 3, 8, 1]), &device);
-            (gathered.unsqueeze_dim::<4>(1) * dw)
-                .sum_dim(2)
-                .reshape([b, n, 3, f])
-                .swap_dims(1, 2)
-                .reshape([b, 3 * n, f])
-        });
-        Interp { features, tangents }
+        let flat = xyz(x);
+        let mut out = interpolate_rows(&grid.rows, grid.size, x, &flat, with_tangents);
+        if let (Some(rows), Some(proj)) = (&grid.fine, &self.fine_proj) {
+            let fine = interpolate_rows(rows, 2 * grid.size, x, &flat, with_tangents);
+            out.features = out.features + proj.forward(fine.features);
+            out.tangents = match (out.tangents, fine.tangents) {
+                (Some(t), Some(ft)) => Some(t + proj.forward(ft)),
+                (t, _) => t,
+            };
+        }
+        out
     }
 
     /// Signed distance at query points (raw, untruncated).
@@ -278,6 +300,41 @@ impl GridVae {
             .swap_dims(1, 2);
         (f, df)
     }
+}
+
+/// `[B, C, S, S, S]` to rows `[B * S^3, C]`.
+fn rows_of(v: Tensor<5>) -> Tensor<2> {
+    let t = volume_to_tokens(v); // [B, S^3, C]
+    let [b, s3, c] = t.dims();
+    t.reshape([b * s3, c])
+}
+
+/// Trilinear interpolation of the grid `rows` of `size` cells per axis at the points `x`
+/// (`flat`: their coordinates), and the interpolation's tangents along x, y and z.
+fn interpolate_rows(
+    rows: &Tensor<2>,
+    size: usize,
+    x: &Tensor<3>,
+    flat: &[f32],
+    with_tangents: bool,
+) -> Interp {
+    let [b, n, _] = x.dims();
+    let device = x.device();
+    let c = corners(flat, n, size, with_tangents);
+    let f = rows.dims()[1];
+    let idx = Tensor::<1, Int>::from_data(TensorData::new(c.rows, [b * n * 8]), &device);
+    let gathered = rows.clone().select(0, idx).reshape([b * n, 8, f]);
+    let w = Tensor::<3>::from_data(TensorData::new(c.weights, [b * n, 8, 1]), &device);
+    let features = (gathered.clone() * w).sum_dim(1).reshape([b, n, f]);
+    let tangents = with_tangents.then(|| {
+        let dw = Tensor::<4>::from_data(TensorData::new(c.tangents, [b * n, 3, 8, 1]), &device);
+        (gathered.unsqueeze_dim::<4>(1) * dw)
+            .sum_dim(2)
+            .reshape([b, n, 3, f])
+            .swap_dims(1, 2)
+            .reshape([b, 3 * n, f])
+    });
+    Interp { features, tangents }
 }
 
 struct Interp {

@@ -32,19 +32,59 @@ pub mod testing {
         }
     }
 
+    /// `[d, o]` weights `sin((i + seed) * step) * scale`, deterministic and non-zero.
+    fn deterministic(w: &Param<Tensor<2>>, seed: u64, step: f32, scale: f32) -> Param<Tensor<2>> {
+        let w = w.val();
+        let [d, o] = w.dims();
+        let vals: Vec<f32> = (0..d * o)
+            .map(|i| (((i as u64 + seed) as f32) * step).sin() * scale)
+            .collect();
+        Param::from_tensor(Tensor::<2>::from_data(
+            TensorData::new(vals, [d, o]),
+            &w.device(),
+        ))
+    }
+
     /// Give the SDF head (zero-initialised in the VecSet) deterministic non-zero weights, so
     /// that gradient checks do not compare zeros.
     pub fn randomise_sdf_head(mut vae: Vae, seed: u64) -> Vae {
         let head = sdf_head(&mut vae);
-        let w = head.weight.val();
-        let [d, o] = w.dims();
-        let vals: Vec<f32> = (0..d * o)
-            .map(|i| (((i as u64 + seed) as f32) * 1.618).sin() * 0.3)
-            .collect();
-        head.weight = Param::from_tensor(Tensor::<2>::from_data(
-            TensorData::new(vals, [d, o]),
-            &w.device(),
-        ));
+        head.weight = deterministic(&head.weight, seed, 1.618, 0.3);
+        vae
+    }
+
+    /// Multiply the weights of the grid decoder's convolutions by `factor` (none for the
+    /// VecSet): freshly initialised, they shrink the latent's features at each layer, and a
+    /// gradient check in the latent then compares numbers too small to resolve.
+    pub fn amplify_grid_decoder(mut vae: Vae, factor: f32) -> Vae {
+        if let Vae::Grid(g) = &mut vae {
+            // Through plain data, so the result is a fresh parameter on an autodiff device too.
+            let scale = |w: &mut Param<Tensor<5>>| {
+                let device = w.val().device();
+                let data = w.val().mul_scalar(factor).into_data();
+                *w = Param::from_tensor(Tensor::from_data(data, &device));
+            };
+            scale(&mut g.from_latent.weight);
+            scale(&mut g.upsample.weight);
+            scale(&mut g.feature_conv.weight);
+            if let Some(c) = &mut g.fine_upsample {
+                scale(&mut c.weight);
+            }
+            if let Some(c) = &mut g.fine_conv {
+                scale(&mut c.weight);
+            }
+        }
+        vae
+    }
+
+    /// Give the finer grid's projection (zero-initialised) deterministic non-zero weights, so
+    /// that gradient checks reach the finer grid (none without one).
+    pub fn randomise_fine_projection(mut vae: Vae, seed: u64) -> Vae {
+        if let Vae::Grid(g) = &mut vae
+            && let Some(proj) = &mut g.fine_proj
+        {
+            proj.weight = deterministic(&proj.weight, seed, 2.5, 0.5);
+        }
         vae
     }
 
