@@ -324,8 +324,8 @@ pub struct ReconstructArgs {
     /// IGR: steps over which the learning rate halves (IGR's paper: 2000).
     #[arg(long, default_value_t = 2000)]
     pub igr_half_life: usize,
-    /// DiffCD: weight of the surface-to-points half of the Chamfer distance (the points-to-
-    /// surface half, IGR's |f|, has weight 1).
+    /// DiffCD: weight of the surface-to-points half of the Chamfer distance (the other half,
+    /// IGR's |f| at the points, has weight 1).
     #[arg(long, default_value_t = 1.0)]
     pub diffcd_weight: f32,
     /// Poisson: the finest grid has 2^DEPTH cells across the points' box (Open3D's depth).

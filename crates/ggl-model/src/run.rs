@@ -6,7 +6,7 @@ use std::path::Path;
 use burn::module::Module;
 use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device};
-use ggl_core::io::write_bytes_atomically;
+use ggl_core::io::{write_bytes_atomically, write_json_atomically};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -84,10 +84,7 @@ pub fn read_config<C: DeserializeOwned>(path: &Path) -> Result<C> {
 
 /// Write a JSON config atomically.
 pub fn write_config<C: Serialize>(path: &Path, config: &C) -> Result<()> {
-    let text = serde_json::to_string_pretty(config)
-        .map_err(|e| ModelError::Invalid(e.to_string()))?
-        + "\n";
-    Ok(write_bytes_atomically(path, text.as_bytes())?)
+    Ok(write_json_atomically(path, config)?)
 }
 
 /// Save `module` with its config into `dir` (created if missing), atomically file by file.

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use ggl_core::io::Shape;
 use ggl_core::io::{
-    read_mesh, read_point_cloud, write_bytes_atomically, write_mesh, write_point_cloud,
+    read_mesh, read_point_cloud, write_json_atomically, write_mesh, write_point_cloud,
 };
 use ggl_core::marching_cubes::{GridSpec, extract_dense};
 use ggl_core::math::{Point3, Real};
@@ -429,8 +429,7 @@ pub fn run_bench(
                             write_mesh(&p, &m)?;
                         }
                         mkdirs(&case_path)?;
-                        let text = serde_json::to_string_pretty(&r).expect("serialisable") + "\n";
-                        write_bytes_atomically(&case_path, text.as_bytes())?;
+                        write_json_atomically(&case_path, &r)?;
                         r
                     };
                     let d = done.fetch_add(1, Ordering::SeqCst) + 1;
@@ -494,8 +493,7 @@ fn check_settings(layout: &RunLayout, cfg: &BenchConfig) -> Result<()> {
         return Ok(());
     }
     mkdirs(&path)?;
-    let text = serde_json::to_string_pretty(&key(cfg)).expect("serialisable") + "\n";
-    write_bytes_atomically(&path, text.as_bytes())?;
+    write_json_atomically(&path, &key(cfg))?;
     Ok(())
 }
 

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ggl_core::io::write_bytes_atomically;
+use ggl_core::io::{write_bytes_atomically, write_json_atomically};
 use serde::{Deserialize, Serialize};
 
 use crate::{ModelError, Result};
@@ -48,9 +48,7 @@ pub fn save(run: &Path, state: &CheckpointState, model: &[u8], optimizer: &[u8])
     std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
     write_bytes_atomically(&tmp.join("model.bpk"), model)?;
     write_bytes_atomically(&tmp.join("optimizer.bpk"), optimizer)?;
-    let json =
-        serde_json::to_string_pretty(state).map_err(|e| ModelError::Invalid(e.to_string()))?;
-    write_bytes_atomically(&tmp.join("state.json"), json.as_bytes())?;
+    write_json_atomically(&tmp.join("state.json"), state)?;
     let current = dir(run);
     if current.exists() {
         if old.exists() {
