@@ -24,7 +24,8 @@ use crate::fit::net::SdfNet;
 /// Gradients shorter than this give no Newton step (the point stays, and gets no weight).
 const MIN_GRADIENT: Real = 1e-3;
 
-fn tensor2(points: &[Point3], device: &Device) -> Tensor<2> {
+/// Points as the `[N, 3]` tensor a network takes.
+pub(crate) fn tensor2(points: &[Point3], device: &Device) -> Tensor<2> {
     let flat: Vec<f32> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
     Tensor::from_data(TensorData::new(flat, [points.len(), 3]), device)
 }

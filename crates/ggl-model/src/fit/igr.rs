@@ -22,7 +22,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::device::default_device;
-use crate::fit::diffcd::{project_to_zero_set, surface_to_scan_weights};
+use crate::fit::diffcd::{project_to_zero_set, surface_to_scan_weights, tensor2};
 use crate::fit::net::{SdfNet, SdfNetConfig};
 use crate::{ModelError, Result};
 
@@ -166,11 +166,6 @@ fn local_spread(points: &[Point3], k: usize) -> Result<Vec<Real>> {
                 .max(1e-4)
         })
         .collect())
-}
-
-fn tensor2(points: &[Point3], device: &Device) -> Tensor<2> {
-    let flat: Vec<f32> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-    Tensor::from_data(TensorData::new(flat, [points.len(), 3]), device)
 }
 
 /// Fit a network to `cloud`, given in the unit-sphere frame; `on_step(step, loss)` after each
