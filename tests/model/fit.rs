@@ -197,7 +197,7 @@ fn diffcds_newton_step_and_weights_on_a_sphere() {
     let scan = vec![Point3::new(0.4, 0.0, 0.0), Point3::new(0.1, -0.5, 0.0)];
     let index = ggl_core::metrics::NearestNeighbors::new(&scan).unwrap();
     let g_y = [1.0, 0.0, 0.0, 0.0, -1.0, 0.0];
-    let (c, distance) = surface_to_scan_weights(&y, &g_y, &scan, &index);
+    let (c, distance) = surface_to_scan_weights(&y, &[0.0, 0.0], &g_y, 0.02, &scan, &index);
     assert!((c[0] + 1.0).abs() < 1e-5, "weight {}", c[0]);
     assert!(
         c[1].abs() < 1e-5,

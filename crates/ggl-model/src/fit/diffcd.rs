@@ -4,8 +4,8 @@
 //!
 //! `L_surf = mean_j |y_j - nn(y_j)|`,   `y_j` on `{f = 0}`.
 //!
-//! The points `y_j` come from jittered scan points moved onto the zero set by Newton steps
-//! `y = x - f(x) grad f(x) / |grad f(x)|^2`. A point of the zero set moves with the weights
+//! The points `y_j` come from the eikonal points (jittered scan points and uniform ones) moved
+//! onto the zero set by Newton steps `y = x - f(x) grad f(x) / |grad f(x)|^2`. A point of the zero set moves with the weights
 //! as `dy/dθ = -grad f(y) / |grad f(y)|^2 · df(y)/dθ` (the implicit function theorem, taken
 //! along the normal), so the term's gradient is that of `mean_j c_j f(y_j)` with the fixed
 //! weights
@@ -72,10 +72,14 @@ pub fn project_to_zero_set(
 
 /// The weights `c_j` of the surrogate `mean_j c_j f(y_j)` (module docs) from the values `f`
 /// and gradients `grad` at the zero-set points `y`, and the term's value `mean_j |y_j -
-/// nn(y_j)|`; `nn` indexes the scan's `points`.
+/// nn(y_j)|`; `nn` indexes the scan's `points`. A point whose Newton residual `|f| / |grad f|`
+/// is above `tolerance` is not on the surface yet and gets weight 0 (its distance still
+/// counts in the value).
 pub fn surface_to_scan_weights(
     y: &[Point3],
+    f: &[f32],
     grad: &[f32],
+    tolerance: f32,
     points: &[Point3],
     nn: &NearestNeighbors,
 ) -> (Vec<f32>, f32) {
@@ -88,7 +92,12 @@ pub fn surface_to_scan_weights(
             total += d;
             let g = Vector3::new(grad[3 * j], grad[3 * j + 1], grad[3 * j + 2]);
             let g2 = g.norm_squared();
-            if g2 < MIN_GRADIENT * MIN_GRADIENT || d <= 1e-9 {
+            let residual = f[j].abs();
+            if g2 < MIN_GRADIENT * MIN_GRADIENT
+                || d <= 1e-9
+                || residual.is_nan()
+                || residual > tolerance * g2.sqrt()
+            {
                 return 0.0;
             }
             -(p - points[i]).dot(&g) / (d * g2)

@@ -305,14 +305,8 @@ fn surface_to_scan_term(
     let values = fy.clone().into_data().try_to_vec::<f32>().expect("f32");
     let g = grad.clone().slice(start..end);
     let g = g.into_data().try_to_vec::<f32>().expect("f32");
-    let (mut c, distance) = surface_to_scan_weights(y, &g, points, index);
-    for (j, w) in c.iter_mut().enumerate() {
-        let norm = (g[3 * j].powi(2) + g[3 * j + 1].powi(2) + g[3 * j + 2].powi(2)).sqrt();
-        let residual = values[j].abs();
-        if residual.is_nan() || residual > config.newton_tolerance * norm {
-            *w = 0.0;
-        }
-    }
+    let (c, distance) =
+        surface_to_scan_weights(y, &values, &g, config.newton_tolerance, points, index);
     let m = y.len().max(1) as f32;
     let c = Tensor::<1>::from_data(TensorData::new(c, [y.len()]), &fy.device());
     ((fy * c).sum().div_scalar(m), distance)
