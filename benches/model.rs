@@ -14,13 +14,15 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ggl_core::math::Point3;
 use ggl_core::rng::seeded;
 use ggl_core::sampler::{GgLangevinConfig, IgrConfig, IgrGuidance, gg_langevin};
+use ggl_core::sampler::{Overrides, SamplerKind};
+use ggl_core::scan::ScanMode;
 use ggl_core::scan::{ScanConfig, scan_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use ggl_model::default_model;
 use ggl_model::denoiser::{Denoiser, DenoiserConfig};
 use ggl_model::latent::LatentModel;
+use ggl_model::reconstruct::ReconstructConfig;
 use ggl_model::reconstruct::{initial_latent, mesh_latent};
-use ggl_model::settings::{Overrides, SamplerKind, ScanMode, reconstruct_config};
 use ggl_model::vae::testing::randomise_sdf_head;
 use ggl_model::vae::{Vae, VaeConfig};
 use rand::RngExt;
@@ -166,7 +168,7 @@ fn bench_embedded(c: &mut Criterion) {
     };
     let chair = synthesize(&key, &SynthConfig { resolution: 128 }).expect("chair");
     let (scan, _) = scan_mesh(&chair.mesh, &ScanConfig::default(), 1).expect("scan");
-    let mut cfg = reconstruct_config(
+    let mut cfg = ReconstructConfig::new(
         ScanMode::Sparse,
         SamplerKind::GgLangevin,
         &Overrides::default(),

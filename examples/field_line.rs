@@ -9,11 +9,13 @@ use burn::tensor::Device;
 use ggl_core::marching_cubes::SdfOracle;
 use ggl_core::math::Point3;
 use ggl_core::query::MeshSdf;
+use ggl_core::sampler::{Overrides, SamplerKind};
+use ggl_core::scan::ScanMode;
 use ggl_core::scan::{ScanConfig, scan_mesh};
 use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
 use ggl_model::default_model;
+use ggl_model::reconstruct::ReconstructConfig;
 use ggl_model::reconstruct::initial_latent;
-use ggl_model::settings::{Overrides, SamplerKind, ScanMode, reconstruct_config};
 use ggl_model::vae::LatentOracle;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -37,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let chair = synthesize(&key, &SynthConfig { resolution: 128 })?;
     let (scan, _) = scan_mesh(&chair.mesh, &ScanConfig::default(), 1)?;
-    let cfg = reconstruct_config(
+    let cfg = ReconstructConfig::new(
         ScanMode::Sparse,
         SamplerKind::Encoder,
         &Overrides::default(),

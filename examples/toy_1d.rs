@@ -7,7 +7,8 @@
 
 use ggl_core::math::Real;
 use ggl_core::render::Image;
-use ggl_model::toy::{Mixture, MlpPrior, RANGE, ToyRun, compare, train};
+use ggl_core::sampler::toy::{Mixture, RANGE, ToyRun, compare};
+use ggl_model::toy::{MlpPrior, train};
 
 fn panel(img: &mut Image, x0: usize, hist: &[f64], mass: &[f64], w: usize, h: usize) {
     let peak = hist

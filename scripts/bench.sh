@@ -6,7 +6,7 @@
 # both tables. Options after the script's name go to every `ggl bench` as they are. With SAVE,
 # each run's tables, settings, picture and finished cases (not its meshes or scans, which are
 # large) are copied into SAVE/<mode>/ after it, and a new machine restores the cases from
-# there first: a benchmark longer than a sitting resumes from a committed SAVE folder.
+# there first: a benchmark that was stopped resumes from a committed SAVE folder.
 #   GGL=path/to/ggl WORK=runs/bench OUT=runs/bench/out PER_CATEGORY=5 PRESET=tuned \
 #     SAMPLERS=encoder,map,dps,daps,gg-langevin SAVE=benchmarks/DATE scripts/bench.sh [--model DIR ...]
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The long VAE run (MODELS.md, "The long run"): one training run that spans many sittings.
+# The long VAE run (MODELS.md, "The long run"): one training run, stopped and resumed many times.
 #
 #   scripts/train_long.sh data    synthesise and prepare the training shapes and the test set
 #   scripts/train_long.sh train   prepare the data, restore the run from training/vae/ when this

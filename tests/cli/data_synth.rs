@@ -55,7 +55,7 @@ fn synth_rejects_bad_arguments() {
     let (out, _, stderr) = synth(dir.path(), &["--category", "sofa"]);
     assert_clean_failure(&out, &stderr, "unknown category 'sofa'");
     let (out, _, stderr) = synth(dir.path(), &["--split", "holdout"]);
-    assert_clean_failure(&out, &stderr, "unknown split 'holdout'");
+    assert_clean_failure(&out, &stderr, "invalid value 'holdout' for '--split");
     std::fs::write(dir.path().join("index.json"), "{ not json").unwrap();
     let (out, _, stderr) = synth(dir.path(), &[]);
     assert_clean_failure(&out, &stderr, "index.json: not valid JSON");

@@ -5,6 +5,7 @@ mod data_prepare;
 mod data_synth;
 mod default_model;
 mod eval;
+mod no_model;
 mod reconstruct;
 mod scan_render;
 mod train;
@@ -22,6 +23,18 @@ pub fn repo_file(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../..")
         .join(rel)
+}
+
+/// A sparse scan of the torus asset (`ggl scan`, seed 0), written to `dir/scan.ply`.
+pub fn torus_scan(dir: &Path) -> PathBuf {
+    let scan = dir.join("scan.ply");
+    let (out, _, stderr) = run(ggl()
+        .args(["scan", "--mode", "sparse", "--input"])
+        .arg(repo_file("assets/meshes/torus.ply"))
+        .arg("--out")
+        .arg(&scan));
+    assert!(out.status.success(), "{stderr}");
+    scan
 }
 
 /// Run and return the output, with stdout and stderr as text.

@@ -281,6 +281,25 @@ fn igr_loss_in_parts_matches_one_graph_and_finite_differences() {
     let loss = surf.clone()
         + eik.clone().mul_scalar(w.lambda)
         + area.mul_scalar(w.mu * 8.0 * w.alpha / 2.0);
+
+    // The loss's definition in ggl-core, from the decoder's values and gradients.
+    let sdf = |p: &[Point3]| {
+        let f = model.vae.sdf(&tokens, to3(p));
+        f.into_data().try_to_vec::<f32>().unwrap()
+    };
+    let (_, g_eik) = model.vae.sdf_with_gradient(&tokens, to3(&eikonal));
+    let g_eik: Vec<ggl_core::math::Vector3> = g_eik
+        .into_data()
+        .try_to_vec::<f32>()
+        .unwrap()
+        .chunks(3)
+        .map(|c| ggl_core::math::Vector3::new(c[0], c[1], c[2]))
+        .collect();
+    let (def_loss, def_surf, def_eik) =
+        ggl_core::sampler::igr_loss_value(&sdf(&surface), &g_eik, &sdf(&uniform), &w);
+    assert!((l.loss - def_loss).abs() <= 1e-5 * def_loss.abs().max(1.0));
+    assert!((l.surface - def_surf).abs() <= 1e-5 * def_surf.abs().max(1.0));
+    assert!((l.eikonal - def_eik).abs() <= 1e-5 * def_eik.abs().max(1.0));
     let grads = loss.clone().backward();
     let gx = x
         .grad(&grads)

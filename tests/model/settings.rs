@@ -3,11 +3,13 @@
 
 use ggl_core::sampler::preset::{PAPER_INCOMPLETE, PAPER_SPARSE, TUNED_INCOMPLETE, TUNED_SPARSE};
 use ggl_core::sampler::{GgLangevinConfig, Preset, SigmaSchedule};
+use ggl_core::sampler::{Overrides, SamplerKind};
+use ggl_core::scan::ScanMode;
+use ggl_model::reconstruct::ReconstructConfig;
 use ggl_model::reconstruct::Sampler;
-use ggl_model::settings::{Overrides, SamplerKind, ScanMode, reconstruct_config};
 
 fn gg(mode: ScanMode, o: &Overrides) -> GgLangevinConfig {
-    match reconstruct_config(mode, SamplerKind::GgLangevin, o)
+    match ReconstructConfig::new(mode, SamplerKind::GgLangevin, o)
         .unwrap()
         .sampler
     {
@@ -28,7 +30,7 @@ fn the_paper_preset_holds_the_papers_numbers() {
     assert_eq!(c.schedule, SigmaSchedule::Constant { sigma: 0.05 });
     assert_eq!(c.lr, 0.03);
     assert_eq!(c, GgLangevinConfig::sparse());
-    let rc = reconstruct_config(ScanMode::Sparse, SamplerKind::Map, &paper).unwrap();
+    let rc = ReconstructConfig::new(ScanMode::Sparse, SamplerKind::Map, &paper).unwrap();
     assert_eq!(rc.igr.lambda, 0.1);
     // Incomplete scans: cosine 0.2 -> 0.02 over 4000 of 5000 steps, beta 0.05, lambda 0.01.
     let c = gg(ScanMode::Incomplete, &paper);
@@ -39,7 +41,7 @@ fn the_paper_preset_holds_the_papers_numbers() {
     assert!((c.schedule.sigma(4000) - 0.02).abs() < 1e-6);
     assert!((c.schedule.sigma(4999) - 0.02).abs() < 1e-6);
     assert_eq!(c, GgLangevinConfig::incomplete());
-    let rc = reconstruct_config(ScanMode::Incomplete, SamplerKind::Daps, &paper).unwrap();
+    let rc = ReconstructConfig::new(ScanMode::Incomplete, SamplerKind::Daps, &paper).unwrap();
     assert_eq!(rc.igr.lambda, 0.01);
     match rc.sampler {
         Sampler::Daps(d) => assert_eq!((d.levels, d.inner_steps), (20, 250)),
@@ -59,7 +61,8 @@ fn with_no_preset_named_the_tuned_rows_apply() {
         (ScanMode::Sparse, TUNED_SPARSE),
         (ScanMode::Incomplete, TUNED_INCOMPLETE),
     ] {
-        let rc = reconstruct_config(mode, SamplerKind::GgLangevin, &Overrides::default()).unwrap();
+        let rc =
+            ReconstructConfig::new(mode, SamplerKind::GgLangevin, &Overrides::default()).unwrap();
         assert_eq!(rc.igr.lambda, row.lambda);
         assert_eq!(
             rc.sampler,
@@ -90,14 +93,15 @@ fn overrides_replace_one_number_each_and_keep_the_rest() {
             length: 80
         }
     );
-    let rc = reconstruct_config(ScanMode::Incomplete, SamplerKind::Daps, &o).unwrap();
+    let rc = ReconstructConfig::new(ScanMode::Incomplete, SamplerKind::Daps, &o).unwrap();
     assert_eq!(rc.igr.lambda, 0.5);
     match rc.sampler {
         Sampler::Daps(d) => assert_eq!((d.levels, d.inner_steps), (20, 5)),
         other => panic!("expected DAPS, got {other:?}"),
     }
     // DPS's step count is its noise schedule: an override of the steps sets it too.
-    let rc = reconstruct_config(ScanMode::Sparse, SamplerKind::Dps, &Overrides::default()).unwrap();
+    let rc =
+        ReconstructConfig::new(ScanMode::Sparse, SamplerKind::Dps, &Overrides::default()).unwrap();
     match rc.sampler {
         Sampler::Dps(d) => assert_eq!(
             (d.steps, d.lr),
@@ -114,7 +118,7 @@ fn a_schedule_end_on_a_constant_row_is_an_error() {
         sigma_end: Some(0.01),
         ..Default::default()
     };
-    let e = reconstruct_config(ScanMode::Sparse, SamplerKind::GgLangevin, &o).unwrap_err();
+    let e = ReconstructConfig::new(ScanMode::Sparse, SamplerKind::GgLangevin, &o).unwrap_err();
     assert!(e.to_string().contains("cosine schedule only"), "{e}");
     for bad in [Some(0), None] {
         let o = Overrides {
@@ -122,7 +126,7 @@ fn a_schedule_end_on_a_constant_row_is_an_error() {
             sigma: if bad.is_none() { Some(-1.0) } else { None },
             ..Default::default()
         };
-        assert!(reconstruct_config(ScanMode::Sparse, SamplerKind::GgLangevin, &o).is_err());
+        assert!(ReconstructConfig::new(ScanMode::Sparse, SamplerKind::GgLangevin, &o).is_err());
     }
 }
 

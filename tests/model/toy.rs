@@ -1,4 +1,5 @@
-use ggl_model::toy::{Mixture, MlpPrior, ToyRun, compare, train};
+use ggl_core::sampler::toy::{Mixture, ToyRun, compare};
+use ggl_model::toy::{MlpPrior, train};
 
 #[test]
 fn a_learned_mlp_prior_samples_the_mixture_and_the_guided_product() {

@@ -21,15 +21,36 @@ use crate::shape::{PointCloud, TriMesh};
 
 /// Which kind of scan.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum ScanMode {
-    /// Merged range scans from a few viewpoints.
+    /// Merged range scans from a few viewpoints (the samplers' constant-sigma settings; on the
+    /// command line also `constant`).
+    #[cfg_attr(feature = "clap", value(alias = "constant"))]
     Sparse,
-    /// A sparse scan with a region cut away by a plane.
+    /// A sparse scan with a region cut away by a plane (the samplers' cosine schedule; on the
+    /// command line also `cosine`).
+    #[cfg_attr(feature = "clap", value(alias = "cosine"))]
     Incomplete,
 }
 
-/// Settings of the virtual scanner. Defaults follow Points2Surf's scanner and docs/REFERENCE.md.
+impl ScanMode {
+    /// The lowercase name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScanMode::Sparse => "sparse",
+            ScanMode::Incomplete => "incomplete",
+        }
+    }
+}
+
+impl std::fmt::Display for ScanMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Settings of the virtual scanner. Defaults follow Points2Surf's scanner (docs/REFERENCE.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScanConfig {
     /// Sparse or incomplete.

@@ -6,7 +6,7 @@ use burn::tensor::Device;
 
 use crate::Result;
 use crate::latent::LatentModel;
-use crate::reconstruct::{input_points_of, model_from_bytes};
+use crate::load::{input_points_of, model_from_bytes};
 
 const VAE_CONFIG: &str = include_str!("../models/default/vae/config.json");
 const VAE_WEIGHTS: &[u8] = include_bytes!("../models/default/vae/model.bpk");

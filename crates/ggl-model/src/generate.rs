@@ -41,7 +41,7 @@ pub fn generate(
     on_step: &mut dyn FnMut(usize, usize),
 ) -> Result<Generated> {
     if !(16..=1024).contains(&config.resolution) {
-        return Err(ModelError::Invalid(format!(
+        return Err(ModelError::InvalidSetting(format!(
             "resolution {} is outside 16..=1024",
             config.resolution
         )));

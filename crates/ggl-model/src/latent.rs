@@ -89,7 +89,7 @@ impl LatentModel {
         if self.prior_trained {
             Ok(())
         } else {
-            Err(crate::ModelError::Invalid(format!(
+            Err(crate::ModelError::NoPrior(format!(
                 "{what} needs the latent prior, and this model folder has no prior/ run; only the encoder and map samplers work without one"
             )))
         }
@@ -159,8 +159,9 @@ fn chunk(p: &[Point3], k: usize, parts: usize) -> &[Point3] {
 }
 
 impl LatentModel {
-    /// One part of the IGR loss, each term divided by the size of its whole point set (so the
-    /// parts add up to the loss), with its gradient in `u`.
+    /// One part of the IGR loss ([`ggl_core::sampler::igr_loss_value`], the paper's Eqs. 5-6),
+    /// each term divided by the size of its whole point set (so the parts add up to the loss),
+    /// with its gradient in `u`.
     fn igr_part(
         &self,
         u: &[Real],
@@ -171,6 +172,7 @@ impl LatentModel {
         let x = self.latent(u).require_grad();
         let tokens = self.vae.decode_tokens(x.clone().mul_scalar(self.scale()));
         let zero = || Tensor::<1>::zeros([1], &self.device);
+        // Eq. 6, the surface term: mean |f(x_i)| over the scan points.
         let surf = if part.surface.is_empty() {
             zero()
         } else {
@@ -180,6 +182,7 @@ impl LatentModel {
                 .sum()
                 .div_scalar(totals[0].max(1) as Real)
         };
+        // Eq. 6, the eikonal term: mean (|grad_x f| - 1)^2 over the eikonal points.
         let eik = if part.eikonal.is_empty() {
             zero()
         } else {
@@ -195,9 +198,10 @@ impl LatentModel {
                 .sum()
                 .div_scalar(totals[1].max(1) as Real)
         };
+        // Eq. 5: L = L_surf + lambda L_eik.
         let mut loss = surf.clone() + eik.clone().mul_scalar(w.lambda);
         if w.mu > 0.0 && !part.uniform.is_empty() {
-            // Siren's area term: mu |Omega| alpha / 2 E exp(-alpha |f|), |Omega| = 8 for [-1, 1]^3.
+            // Siren's area term: mu |Omega| alpha / 2 E exp(-alpha |f|).
             let f = self.vae.sdf(&tokens, points3(part.uniform, &self.device));
             let area = f
                 .abs()
@@ -205,7 +209,7 @@ impl LatentModel {
                 .exp()
                 .sum()
                 .div_scalar(totals[2].max(1) as Real);
-            loss = loss + area.mul_scalar(w.mu * 8.0 * w.alpha / 2.0);
+            loss = loss + area.mul_scalar(w.siren_scale());
         }
         let grads = loss.backward();
         let gradient = x

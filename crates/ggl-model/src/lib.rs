@@ -6,7 +6,6 @@
 #![deny(missing_docs)]
 
 mod attention;
-pub mod bench;
 mod block;
 mod default_model;
 pub mod denoiser;
@@ -15,11 +14,13 @@ mod embed;
 mod error;
 mod feed_forward;
 pub mod fit;
+mod frame;
 pub mod generate;
 pub mod latent;
+mod load;
 pub mod reconstruct;
 pub mod run;
-pub mod settings;
+mod spread;
 pub mod toy;
 pub mod train;
 pub mod vae;

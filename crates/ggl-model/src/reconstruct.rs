@@ -1,85 +1,30 @@
 //! Reconstruction of a surface from a point cloud: normalise, encode, sample the latent,
 //! decode and mesh, map back.
 
-use std::path::Path;
 use std::time::Instant;
 
-use burn::tensor::{Device, Tensor, TensorData};
-use ggl_core::bounding_volume::Aabb;
+use burn::tensor::{Tensor, TensorData};
 use ggl_core::marching_cubes::{GridSpec, HierarchicalConfig, MeshingStats, extract_hierarchical};
 use ggl_core::math::{Point3, Real};
-use ggl_core::query::MeshSdf;
 use ggl_core::rng::{derive_seed, seeded};
 use ggl_core::sampler::{
-    DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, IgrGuidance, MapConfig, StepInfo,
-    TracePoint, daps, dps, gg_langevin, map,
+    IgrConfig, IgrGuidance, Overrides, SamplerKind, StepInfo, TracePoint, daps, dps, gg_langevin,
+    map, sampler_config,
 };
+use ggl_core::scan::ScanMode;
 use ggl_core::shape::TaubinConfig;
 use ggl_core::{Normalization, PointCloud, TriMesh};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::denoiser::{Denoiser, DenoiserConfig};
+pub use crate::frame::{InputFrame, PARTIAL_BOX_MARGIN, WORLD_PARTIAL_RADIUS, input_frame};
 use crate::latent::LatentModel;
-use crate::latent::PAPER_ENCODER_POINTS;
-use crate::run::{Weights, load_run, read_config};
-use crate::train::TrainVaeConfig;
-use crate::vae::{LatentOracle, Vae, VaeConfig};
+pub use crate::load::{input_points_of, load_model, model_from_bytes};
+pub use crate::spread::{SpreadSummary, spread_summary, vertex_spread};
+use crate::vae::LatentOracle;
 use crate::{ModelError, Result};
-
-/// The sampler that turns the encoding into the final latent.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "name", rename_all = "kebab-case")]
-pub enum Sampler {
-    /// GG-Langevin (the paper's method).
-    GgLangevin(GgLangevinConfig),
-    /// Adam on the loss plus a latent norm penalty.
-    Map(MapConfig),
-    /// Diffusion posterior sampling.
-    Dps(DpsConfig),
-    /// Decoupled annealed posterior sampling.
-    Daps(DapsConfig),
-    /// The encoder's latent, decoded as is.
-    Encoder,
-}
-
-/// How the input is brought into the model's frame, the box `[-1, 1]^3` in which the model
-/// encodes, decodes and meshes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum InputFrame {
-    /// [`InputFrame::Object`] when the cloud looks centred on its object, otherwise
-    /// [`InputFrame::World`]. A complete cloud counts as centred when its bounding-box centre
-    /// lies within a quarter of its largest point norm of the origin; a partial one
-    /// ([`ReconstructConfig::partial`]), whose box centre a cut moves by up to half the
-    /// object's size, when the origin lies inside its bounding box grown on each side by
-    /// [`PARTIAL_BOX_MARGIN`] of the box's size.
-    Auto,
-    /// The paper's convention, for a scan given in its object's frame: scale by the largest
-    /// point norm about the cloud's own origin, which stays the object's centre.
-    #[serde(alias = "max-norm")]
-    Object,
-    /// For a cloud in an arbitrary world frame: centre on its bounding box and scale its
-    /// largest distance from that centre to 1, or for a partial cloud to
-    /// [`WORLD_PARTIAL_RADIUS`], so that the part that was not scanned still fits the box.
-    #[serde(alias = "unit-sphere")]
-    World,
-}
-
-/// The radius that [`InputFrame::World`] gives a partial cloud about its box centre, so that
-/// the completion may reach twice as far from that centre as the scan does. On the four
-/// categories' test shapes cut in half through their centre along each axis (24 cuts,
-/// `tests/model/frame.rs`), the whole shape then stays inside `[-1, 1]^3` wherever the scan
-/// shows at least half of the object's span across the cut (22 of the 24); of the other two,
-/// the airplane's tail half without its wings reaches 1.42. A partial scan of an elongated
-/// object is best given in its object's frame.
-pub const WORLD_PARTIAL_RADIUS: Real = 0.5;
-
-/// How far beyond its bounding box, as a fraction of the box's size per axis, the origin may
-/// lie for [`InputFrame::Auto`] to keep a partial cloud's own origin: a cut through the
-/// object's centre leaves that centre on the box's face.
-pub const PARTIAL_BOX_MARGIN: Real = 0.25;
+pub use ggl_core::sampler::Sampler;
 
 /// Everything a reconstruction needs besides the model and the cloud.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -107,6 +52,26 @@ pub struct ReconstructConfig {
     /// Taubin smoothing iterations of the mesh (0: the marching-cubes mesh as is, the paper's).
     #[serde(default)]
     pub smooth_iterations: usize,
+}
+
+impl ReconstructConfig {
+    /// The settings of `kind` for `mode` ([`sampler_config`]: the row of `o.preset` with `o`
+    /// applied). Seed, samples, resolution and frame take their defaults (0, 1, 256, auto); an
+    /// incomplete scan is [`ReconstructConfig::partial`].
+    pub fn new(mode: ScanMode, kind: SamplerKind, o: &Overrides) -> Result<Self> {
+        let (sampler, igr) = sampler_config(mode, kind, o)?;
+        Ok(ReconstructConfig {
+            sampler,
+            igr,
+            seed: 0,
+            samples: 1,
+            resolution: 256,
+            encoder_points: None,
+            frame: InputFrame::Auto,
+            partial: mode == ScanMode::Incomplete,
+            smooth_iterations: o.smooth,
+        })
+    }
 }
 
 /// Wall time of each stage.
@@ -137,99 +102,6 @@ pub struct Reconstruction {
 /// Minimum number of input points.
 pub const MIN_POINTS: usize = 100;
 
-/// Load the model folder layout `DIR/vae/` and `DIR/prior/` (run folders). Without `prior/`
-/// the VAE loads alone ([`LatentModel::without_prior`]).
-pub fn load_model(dir: &Path, device: &Device) -> Result<LatentModel> {
-    let (vae_config, vae) = load_run(&dir.join("vae"), device, |c: &VaeConfig, d| {
-        c.validate()?;
-        Ok(Vae::new(c, d))
-    })?;
-    let encoder_points = trained_input_points(&dir.join("vae").join("train.json"))?;
-    if !dir.join("prior").exists() {
-        let mut model = LatentModel::without_prior(vae_config, vae, device.clone());
-        model.encoder_points = encoder_points;
-        return Ok(model);
-    }
-    let (denoiser_config, denoiser) =
-        load_run(&dir.join("prior"), device, |c: &DenoiserConfig, d| {
-            c.validate()?;
-            Ok(Denoiser::new(c, d))
-        })?;
-    check_pair(&vae_config, &denoiser_config, &dir.display().to_string())?;
-    let mut model = LatentModel::new(vae_config, vae, denoiser_config, denoiser, device.clone());
-    model.encoder_points = encoder_points;
-    Ok(model)
-}
-
-/// The encoder input count a VAE run trained with, from its `train.json`; the paper's 2048
-/// when the run folder has none.
-fn trained_input_points(path: &Path) -> Result<usize> {
-    if !path.exists() {
-        return Ok(PAPER_ENCODER_POINTS);
-    }
-    let tc: TrainVaeConfig = read_config(path)?;
-    Ok(tc.data.input_points)
-}
-
-/// The encoder input count of a VAE's `train.json` text (for an embedded model).
-pub fn input_points_of(train_json: &str) -> Result<usize> {
-    let tc: TrainVaeConfig = serde_json::from_str(train_json)
-        .map_err(|e| ModelError::Invalid(format!("embedded train.json: {e}")))?;
-    Ok(tc.data.input_points)
-}
-
-/// Build the model from config JSON and weights bytes (for a model embedded in a binary).
-pub fn model_from_bytes(
-    vae_config: &str,
-    vae_weights: &[u8],
-    prior_config: &str,
-    prior_weights: &[u8],
-    device: &Device,
-) -> Result<LatentModel> {
-    let bad = |m: serde_json::Error| ModelError::Invalid(format!("embedded config: {m}"));
-    let vc: VaeConfig = serde_json::from_str(vae_config).map_err(bad)?;
-    let dc: DenoiserConfig = serde_json::from_str(prior_config).map_err(bad)?;
-    vc.validate()?;
-    dc.validate()?;
-    check_pair(&vc, &dc, "embedded model")?;
-    let vae = Vae::new(&vc, device).with_weights(vae_weights, "embedded VAE")?;
-    let denoiser = Denoiser::new(&dc, device).with_weights(prior_weights, "embedded prior")?;
-    Ok(LatentModel::new(vc, vae, dc, denoiser, device.clone()))
-}
-
-fn check_pair(vc: &VaeConfig, dc: &DenoiserConfig, what: &str) -> Result<()> {
-    if vc.tokens != dc.tokens || vc.channels != dc.channels {
-        return Err(ModelError::Invalid(format!(
-            "{what}: the prior's latents ({}x{}) do not match the VAE's ({}x{})",
-            dc.tokens, dc.channels, vc.tokens, vc.channels
-        )));
-    }
-    Ok(())
-}
-
-/// The frame of a cloud, complete or `partial`: see [`InputFrame`].
-pub fn input_frame(points: &[Point3], frame: InputFrame, partial: bool) -> Result<Normalization> {
-    let none = || ModelError::Invalid("the point cloud is empty or all its points coincide".into());
-    let mut world = Normalization::unit_sphere(points).ok_or_else(none)?;
-    let object = Normalization::max_norm(points).ok_or_else(none)?;
-    let centred = if partial {
-        let b = Aabb::from_points(points);
-        let margin = b.extents() * PARTIAL_BOX_MARGIN;
-        (0..3).all(|a| b.mins[a] - margin[a] <= 0.0 && 0.0 <= b.maxs[a] + margin[a])
-    } else {
-        world.center.norm() <= 0.25 * object.scale
-    };
-    if partial {
-        world.scale /= WORLD_PARTIAL_RADIUS;
-    }
-    Ok(match frame {
-        InputFrame::Object => object,
-        InputFrame::World => world,
-        InputFrame::Auto if centred => object,
-        InputFrame::Auto => world,
-    })
-}
-
 /// The start of a reconstruction, as [`reconstruct`] draws it for sample `k`.
 pub struct InitialLatent {
     /// The cloud's frame.
@@ -253,7 +125,7 @@ pub fn initial_latent(
     k: usize,
 ) -> Result<InitialLatent> {
     if cloud.len() < MIN_POINTS {
-        return Err(ModelError::Invalid(format!(
+        return Err(ModelError::InvalidInput(format!(
             "the point cloud has {} points; at least {MIN_POINTS} are needed",
             cloud.len()
         )));
@@ -312,7 +184,7 @@ pub fn reconstruct(
     on_step: &mut dyn FnMut(&StepInfo),
 ) -> Result<Reconstruction> {
     if !(16..=1024).contains(&config.resolution) {
-        return Err(ModelError::Invalid(format!(
+        return Err(ModelError::InvalidSetting(format!(
             "resolution {} is outside 16..=1024",
             config.resolution
         )));
@@ -363,7 +235,7 @@ pub fn reconstruct(
         Sampler::Encoder => (mean, Vec::new(), 0),
     };
     if u.iter().any(|v| !v.is_finite()) {
-        return Err(ModelError::Invalid(
+        return Err(ModelError::Diverged(
             "the sampler diverged (non-finite latent); lower the learning rate".into(),
         ));
     }
@@ -403,65 +275,9 @@ pub fn mesh_latent(
     };
     let (mesh, meshing) = extract_hierarchical(&GridSpec::cube(resolution), &oracle, &hier)?;
     if mesh.triangles.is_empty() {
-        return Err(ModelError::Invalid(
+        return Err(ModelError::NoSurface(
             "the decoded field has no zero level set inside [-1, 1]^3".into(),
         ));
     }
     Ok((mesh, meshing))
-}
-
-/// The mean spread of a mesh's vertices where the input has points and where it has none.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SpreadSummary {
-    /// A vertex counts as covered when an input point lies within this distance.
-    pub radius: Real,
-    /// The mean spread of the covered vertices (0 when there are none).
-    pub covered: Real,
-    /// The mean spread of the others (0 when there are none).
-    pub uncovered: Real,
-    /// How many vertices are covered.
-    pub covered_vertices: usize,
-    /// How many are not.
-    pub uncovered_vertices: usize,
-}
-
-/// Split `spread` (one value per vertex of `mesh`) by whether an `input` point lies within
-/// `radius` of the vertex: what the scan shows should be certain, what it misses need not be.
-pub fn spread_summary(
-    mesh: &TriMesh,
-    spread: &[Real],
-    input: &[Point3],
-    radius: Real,
-) -> Result<SpreadSummary> {
-    let nn = ggl_core::metrics::NearestNeighbors::new(input)?;
-    let (mut sums, mut counts) = ([0.0f64; 2], [0usize; 2]);
-    for ((_, d), s) in nn.nearest(&mesh.vertices).into_iter().zip(spread) {
-        let k = usize::from(d > radius);
-        sums[k] += *s as f64;
-        counts[k] += 1;
-    }
-    let mean = |k: usize| (sums[k] / counts[k].max(1) as f64) as Real;
-    Ok(SpreadSummary {
-        radius,
-        covered: mean(0),
-        uncovered: mean(1),
-        covered_vertices: counts[0],
-        uncovered_vertices: counts[1],
-    })
-}
-
-/// For each vertex of `mesh`, its mean distance to the surfaces of `others`: where the
-/// samples disagree, the completion is uncertain.
-pub fn vertex_spread(mesh: &TriMesh, others: &[TriMesh]) -> Result<Vec<Real>> {
-    let mut spread = vec![0.0; mesh.vertices.len()];
-    if others.is_empty() {
-        return Ok(spread);
-    }
-    for o in others {
-        let sdf = MeshSdf::new(o)?;
-        for (s, d) in spread.iter_mut().zip(sdf.distances(&mesh.vertices)) {
-            *s += d / others.len() as Real;
-        }
-    }
-    Ok(spread)
 }

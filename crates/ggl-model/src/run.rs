@@ -23,7 +23,7 @@ pub fn module_to_bytes<M: Module>(module: &M) -> Result<Vec<u8>> {
         .clone()
         .into_record()
         .into_bytes()
-        .map_err(|e| ModelError::Invalid(format!("cannot serialise weights: {e}")))?;
+        .map_err(|e| ModelError::Serialize(format!("cannot serialise weights: {e}")))?;
     Ok(bytes.to_vec())
 }
 
@@ -104,7 +104,7 @@ pub fn load_run<C: DeserializeOwned, M: Weights>(
     build: impl Fn(&C, &Device) -> Result<M>,
 ) -> Result<(C, M)> {
     if !dir.is_dir() {
-        return Err(ModelError::Invalid(format!(
+        return Err(ModelError::RunFolder(format!(
             "{}: not a model folder",
             dir.display()
         )));

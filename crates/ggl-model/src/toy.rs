@@ -1,6 +1,7 @@
-//! The paper's 1D example: a small MLP denoiser learns a two-Gaussian mixture; half-denoising
-//! Langevin with it must sample the mixture, and GG-Langevin with a quadratic guidance must
-//! sample the product of the mixture with the guidance's Gaussian, known in closed form.
+//! The paper's 1D example with a learned prior: a small MLP denoiser learns the two-Gaussian
+//! mixture of [`ggl_core::sampler::toy`]; half-denoising Langevin with it must sample the
+//! mixture, and GG-Langevin with a quadratic guidance the product of the mixture with the
+//! guidance's Gaussian (`ggl_core::sampler::toy::compare` measures both).
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
@@ -8,57 +9,11 @@ use burn::optim::{AdamWConfig, GradientsParams};
 use burn::tensor::activation::silu;
 use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::math::Real;
-use ggl_core::rng::{GglRng, seeded};
-use ggl_core::sampler::{
-    GgLangevinConfig, Guidance, GuidanceStep, LossAndGradient, NoisePredictor, SigmaSchedule,
-    gg_langevin,
-};
+use ggl_core::rng::seeded;
+use ggl_core::sampler::NoisePredictor;
+use ggl_core::sampler::toy::Mixture;
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
-
-/// A mixture of two Gaussians.
-#[derive(Clone, Copy, Debug)]
-pub struct Mixture {
-    /// Weights.
-    pub w: [f64; 2],
-    /// Means.
-    pub mu: [f64; 2],
-    /// Standard deviations.
-    pub s: [f64; 2],
-}
-
-impl Default for Mixture {
-    fn default() -> Self {
-        Mixture {
-            w: [0.35, 0.65],
-            mu: [-0.8, 0.8],
-            s: [0.4, 0.4],
-        }
-    }
-}
-
-impl Mixture {
-    /// The density.
-    pub fn density(&self, z: f64) -> f64 {
-        (0..2)
-            .map(|k| {
-                self.w[k] * (-(z - self.mu[k]).powi(2) / (2.0 * self.s[k].powi(2))).exp()
-                    / (self.s[k] * (2.0 * std::f64::consts::PI).sqrt())
-            })
-            .sum()
-    }
-
-    /// A sample.
-    pub fn sample(&self, rng: &mut GglRng) -> f32 {
-        let k = if rng.random::<f64>() < self.w[0] {
-            0
-        } else {
-            1
-        };
-        let n: f64 = StandardNormal.sample(rng);
-        (self.mu[k] + self.s[k] * n) as f32
-    }
-}
 
 /// `eps_hat(z, s) = MLP(z / sqrt(1 + s^2), ln(s) / 4)`.
 #[derive(Module, Debug)]
@@ -154,145 +109,5 @@ impl NoisePredictor for MlpPrior {
 
     fn eps_hat_vjp(&self, z: &[Real], sigma: Real, _v: &[Real]) -> (Vec<Real>, Vec<Real>) {
         (self.eps_hat(z, sigma), vec![0.0; z.len()])
-    }
-}
-
-/// `L(z) = sum (z_i - mu)^2`.
-pub struct Quadratic(pub Real);
-
-impl Guidance for Quadratic {
-    fn evaluate(&self, z: &[Real], _: &mut GglRng) -> LossAndGradient {
-        LossAndGradient {
-            loss: z.iter().map(|v| (v - self.0).powi(2)).sum(),
-            surface: 0.0,
-            eikonal: 0.0,
-            gradient: z.iter().map(|v| 2.0 * (v - self.0)).collect(),
-        }
-    }
-}
-
-/// Histogram bins of the comparisons.
-pub const RANGE: (f64, f64, usize) = (-4.0, 4.0, 80);
-
-/// Histogram fractions of `samples` over [`RANGE`].
-pub fn histogram(samples: &[Real]) -> Vec<f64> {
-    let (lo, hi, bins) = RANGE;
-    let w = (hi - lo) / bins as f64;
-    let mut h = vec![0.0; bins];
-    for &s in samples {
-        let b = ((s as f64 - lo) / w).floor();
-        if b >= 0.0 && (b as usize) < bins {
-            h[b as usize] += 1.0 / samples.len() as f64;
-        }
-    }
-    h
-}
-
-/// The mass of the (unnormalised) density `p` in each bin, normalised.
-pub fn bin_masses(p: &dyn Fn(f64) -> f64) -> Vec<f64> {
-    let (lo, hi, bins) = RANGE;
-    let w = (hi - lo) / bins as f64;
-    let m: Vec<f64> = (0..bins)
-        .map(|b| {
-            (0..20)
-                .map(|j| p(lo + w * (b as f64 + (j as f64 + 0.5) / 20.0)) * w / 20.0)
-                .sum()
-        })
-        .collect();
-    let t: f64 = m.iter().sum();
-    m.into_iter().map(|v| v / t).collect()
-}
-
-/// Total variation between a histogram and bin masses.
-pub fn total_variation(hist: &[f64], mass: &[f64]) -> f64 {
-    0.5 * hist
-        .iter()
-        .zip(mass)
-        .map(|(a, b)| (a - b).abs())
-        .sum::<f64>()
-}
-
-/// The outcome of [`compare`]: histograms, target bin masses and their total variations.
-pub struct Comparison {
-    /// Histogram of plain half-denoising Langevin.
-    pub plain: Vec<f64>,
-    /// Histogram of GG-Langevin with the quadratic guidance.
-    pub guided: Vec<f64>,
-    /// Bin masses of p(z).
-    pub prior_mass: Vec<f64>,
-    /// Bin masses of p(z) exp(-2 lr (z - mu)^2 / sigma^2).
-    pub product_mass: Vec<f64>,
-    /// TV(plain, p).
-    pub tv_plain: f64,
-    /// TV(guided, product).
-    pub tv_guided: f64,
-}
-
-/// The sampling runs of the example.
-#[derive(Clone, Copy, Debug)]
-pub struct ToyRun {
-    /// Independent chains (one coordinate of the latent each).
-    pub chains: usize,
-    /// Steps per chain.
-    pub steps: usize,
-    /// The constant noise level.
-    pub sigma: Real,
-    /// The plain gradient step of the guidance.
-    pub lr: Real,
-    /// The guidance's centre: `L(z) = (z - mu)^2`.
-    pub mu: Real,
-    /// Seed of the starting points and the noise.
-    pub seed: u64,
-}
-
-/// Run the chains from `1.5 N(0, 1)` without guidance and with the guidance under a plain
-/// gradient step, and compare the histograms with the closed-form targets.
-pub fn compare(prior: &dyn NoisePredictor, mix: &Mixture, run: &ToyRun) -> Comparison {
-    let ToyRun {
-        chains,
-        steps,
-        sigma,
-        lr,
-        mu,
-        seed,
-    } = *run;
-    let mut rng = seeded(seed);
-    let z0: Vec<Real> = (0..chains)
-        .map(|_| 1.5 * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, &mut rng))
-        .collect();
-    let config = |lr| GgLangevinConfig {
-        steps,
-        schedule: SigmaSchedule::Constant { sigma },
-        lr,
-        guidance_step: GuidanceStep::Sgd,
-        final_denoise: false,
-    };
-    let (plain, _) = gg_langevin(
-        prior,
-        &Quadratic(mu),
-        &z0,
-        &config(0.0),
-        &mut rng,
-        &mut |_| {},
-    );
-    let (guided, _) = gg_langevin(
-        prior,
-        &Quadratic(mu),
-        &z0,
-        &config(lr),
-        &mut rng,
-        &mut |_| {},
-    );
-    let k = 2.0 * lr as f64 / (sigma as f64).powi(2);
-    let prior_mass = bin_masses(&|x| mix.density(x));
-    let product_mass = bin_masses(&|x| mix.density(x) * (-k * (x - mu as f64).powi(2)).exp());
-    let (plain, guided) = (histogram(&plain), histogram(&guided));
-    Comparison {
-        tv_plain: total_variation(&plain, &prior_mass),
-        tv_guided: total_variation(&guided, &product_mass),
-        plain,
-        guided,
-        prior_mass,
-        product_mass,
     }
 }

@@ -1,11 +1,10 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
+use ggl_bench::{BenchConfig, RunLayout, grid_picture, load_shapes, run_bench, summarize};
 use ggl_core::io::{write_bytes_atomically, write_json_atomically};
-use ggl_model::bench::{
-    BenchConfig, BenchInput, Method, RunLayout, grid_picture, load_shapes, run_bench, summarize,
-};
-use ggl_model::settings::Overrides;
+use ggl_core::sampler::{Overrides, SamplerKind};
+use ggl_model::reconstruct::ReconstructConfig;
 use serde_json::json;
 
 use crate::cli::BenchArgs;
@@ -14,55 +13,39 @@ use crate::progress::bar;
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
-    let input = match args.mode.as_str() {
-        "incomplete" => BenchInput::Incomplete,
-        "clean" => BenchInput::Clean,
-        _ => BenchInput::Sparse,
-    };
+    let input = args.mode;
     let mut methods = Vec::new();
-    for name in args
-        .samplers
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-    {
-        let m = Method::parse(name)?;
+    for &m in &args.samplers {
         if !methods.contains(&m) {
             methods.push(m);
         }
-    }
-    if methods.is_empty() {
-        anyhow::bail!("--samplers names no sampler");
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let cfg = BenchConfig {
         input,
         methods,
         overrides: Overrides {
-            final_denoise: args.final_denoise,
-            smooth: args.smooth,
+            final_denoise: args.extras.final_denoise,
+            smooth: args.extras.smooth,
             ..args.settings.overrides()
         },
         seed: args.seed,
-        resolution: args.resolution,
+        resolution: args.mesh.resolution,
         metric_points: 30_000,
         clean_points: 4096,
         jobs: args.jobs.unwrap_or(cores).max(1),
     };
     // Settings that no sampler can run with fail here, before any shape.
-    ggl_model::settings::reconstruct_config(
+    ReconstructConfig::new(
         cfg.input.settings(),
-        ggl_model::settings::SamplerKind::GgLangevin,
+        SamplerKind::GgLangevin,
         &cfg.overrides,
     )?;
-    if !(16..=1024).contains(&args.resolution) {
-        anyhow::bail!("--resolution must be between 16 and 1024");
-    }
     let (data_layout, shapes) = load_shapes(&args.data, args.per_category)?;
     if shapes.is_empty() {
         anyhow::bail!("{}: no shapes", args.data.display());
     }
-    let model = model(args.model.as_deref())?;
+    let model = model(args.model.dir())?;
     let pb = bar((shapes.len() * cfg.methods.len()) as u64, "cases");
     let results = run_bench(&model, &shapes, &cfg, &args.out, &|done, total, r| {
         pb.set_length(total as u64);
@@ -103,7 +86,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
     let doc = json!({
         "data": args.data,
         "data_layout": data_layout,
-        "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
+        "model": args.model.describe(),
         "settings": cfg,
         "summary": summary,
         "cases": results,

@@ -1,4 +1,3 @@
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use ggl_core::dataset::furniture::{ImportConfig, import_catalog};
@@ -8,29 +7,16 @@ use serde_json::json;
 use crate::cli::ImportFurnitureArgs;
 
 pub fn run(args: &ImportFurnitureArgs) -> anyhow::Result<ExitCode> {
-    let categories: Vec<String> = args
-        .categories
-        .as_deref()
-        .map(|s| s.split(',').map(|c| c.trim().to_string()).collect())
-        .unwrap_or_default();
+    let categories = args.categories.clone();
     if !(0.0..=1.0).contains(&args.max_ambiguous) {
         anyhow::bail!("--max-ambiguous must be between 0 and 1");
     }
-    let mut libraries = Vec::new();
-    for spec in &args.libraries {
-        let Some((collection, folder)) = spec.split_once('=') else {
-            anyhow::bail!("--library {spec}: expected COLLECTION=FOLDER");
-        };
-        if collection.is_empty() {
-            anyhow::bail!("--library {spec}: the collection name is empty");
-        }
-        libraries.push((collection.to_string(), PathBuf::from(folder)));
-    }
+    let libraries = &args.libraries;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", args.out.display()))?;
     let mut imported = Vec::new();
     let mut skipped = Vec::new();
-    for (collection, folder) in &libraries {
+    for (collection, folder) in libraries {
         let config = ImportConfig {
             categories: categories.clone(),
             max_ambiguous: args.max_ambiguous,

@@ -5,10 +5,10 @@ use ggl_core::io::{Shape, write_json_atomically, write_mesh, write_point_cloud};
 use ggl_core::metrics::{MetricsConfig, evaluate_shapes};
 use ggl_core::render::{Drawable, Panel};
 use ggl_core::rng::derive_seed;
-use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
-use ggl_core::synth::{Category, ShapeKey, Split, SynthConfig, synthesize};
-use ggl_model::reconstruct::reconstruct;
-use ggl_model::settings::{SamplerKind, reconstruct_config};
+use ggl_core::sampler::SamplerKind;
+use ggl_core::scan::{ScanConfig, scan_mesh};
+use ggl_core::synth::{ShapeKey, Split, SynthConfig, synthesize};
+use ggl_model::reconstruct::{ReconstructConfig, reconstruct};
 use serde_json::json;
 
 use crate::cli::DemoArgs;
@@ -17,16 +17,12 @@ use crate::progress::{show_step, steps_bar};
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
-    let category: Category = args.category.parse()?;
-    let mode = if args.mode == "sparse" {
-        ScanMode::Sparse
-    } else {
-        ScanMode::Incomplete
-    };
-    let mut cfg = reconstruct_config(mode, SamplerKind::GgLangevin, &args.settings.overrides())?;
+    let (category, mode) = (args.category, args.mode);
+    let mut cfg =
+        ReconstructConfig::new(mode, SamplerKind::GgLangevin, &args.settings.overrides())?;
     cfg.seed = args.seed;
-    cfg.resolution = args.resolution;
-    let model = model(args.model.as_deref())?;
+    cfg.resolution = args.mesh.resolution;
+    let model = model(args.model.dir())?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.out.display()))?;
 
@@ -91,9 +87,9 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
     let total = started.elapsed().as_secs_f64();
     let report = json!({
         "shape": key.id(),
-        "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
+        "model": args.model.describe(),
         "scan": record,
-        "preset": ggl_core::sampler::Preset::from(args.settings.preset),
+        "preset": args.settings.preset,
         "settings": cfg,
         "seed": args.seed,
         "metrics": {

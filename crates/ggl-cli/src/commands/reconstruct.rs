@@ -6,6 +6,7 @@ use ggl_core::io::{
     read_point_cloud, write_json_atomically, write_mesh, write_mesh_ply_with_quality,
 };
 use ggl_core::render::{Drawable, Panel, RenderConfig, ramp_colors, render_panels};
+use ggl_core::sampler::{Method, Overrides, SamplerKind};
 use ggl_core::{PointCloud, TriMesh};
 use ggl_model::default_model;
 use ggl_model::device::autodiff_device;
@@ -13,35 +14,29 @@ use ggl_model::latent::LatentModel;
 use ggl_model::reconstruct::{
     ReconstructConfig, input_frame, load_model, reconstruct, spread_summary, vertex_spread,
 };
-use ggl_model::settings::{Overrides, ScanMode, reconstruct_config};
 use serde_json::json;
 
 use crate::cli::ReconstructArgs;
 use crate::progress::{show_step, steps_bar};
 
-/// The paper's settings for the schedule, with the user's overrides.
-fn config(args: &ReconstructArgs) -> anyhow::Result<ReconstructConfig> {
-    let mode = if args.schedule == "cosine" {
-        ScanMode::Incomplete
-    } else {
-        ScanMode::Sparse
-    };
+/// The preset's settings of `kind` for the scan's kind, with the user's overrides.
+fn config(args: &ReconstructArgs, kind: SamplerKind) -> anyhow::Result<ReconstructConfig> {
     let overrides = Overrides {
         mu: Some(args.mu),
-        final_denoise: args.final_denoise,
-        smooth: args.smooth,
+        final_denoise: args.extras.final_denoise,
+        smooth: args.extras.smooth,
         ..args.settings.overrides()
     };
-    if args.final_denoise && args.sampler != "gg-langevin" {
+    if args.extras.final_denoise && kind != SamplerKind::GgLangevin {
         anyhow::bail!("--final-denoise applies to the gg-langevin sampler only");
     }
-    let mut cfg = reconstruct_config(mode, args.sampler.parse()?, &overrides)?;
+    let mut cfg = ReconstructConfig::new(args.mode, kind, &overrides)?;
     if !(1..=64).contains(&args.samples) {
         anyhow::bail!("--samples must be between 1 and 64");
     }
     cfg.seed = args.seed;
     cfg.samples = args.samples;
-    cfg.resolution = args.resolution;
+    cfg.resolution = args.mesh.resolution;
     cfg.frame = args.frame.into();
     Ok(cfg)
 }
@@ -144,17 +139,17 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
 }
 
 pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
-    if args.sampler == "poisson" {
-        return crate::commands::reconstruct_poisson::run(args);
-    }
-    if args.sampler == "igr" || args.sampler == "diffcd" {
-        return crate::commands::reconstruct_igr::run(args);
-    }
+    let kind = match args.sampler {
+        Method::Sampler(kind) => kind,
+        Method::Poisson => return crate::commands::reconstruct_poisson::run(args),
+        Method::Igr | Method::DiffCd => return crate::commands::reconstruct_igr::run(args),
+        Method::Sphere => anyhow::bail!("sphere is the benchmark's reference, not a method"),
+    };
     let started = Instant::now();
-    let cfg = config(args)?;
+    let cfg = config(args, kind)?;
     check_mesh_output(&args.output)?;
     let cloud = read_point_cloud(&args.input)?;
-    let model = model(args.model.as_deref())?;
+    let model = model(args.model.dir())?;
     let frame = input_frame(&cloud.points, cfg.frame, cfg.partial)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
     let mut results = Vec::new();
@@ -203,7 +198,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         }
     }
     if let Some(path) = &args.preview {
-        let mut panels = preview_panels(&cloud, &args.sampler, &results[0].mesh);
+        let mut panels = preview_panels(&cloud, args.sampler.name(), &results[0].mesh);
         // With several samples, a third panel: the first sample coloured by its spread.
         let colors = spread
             .as_ref()
@@ -238,9 +233,9 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
             "input": args.input,
             "output": args.output,
             "extra_outputs": extra,
-            "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
+            "model": args.model.describe(),
             "points": cloud.len(),
-            "preset": ggl_core::sampler::Preset::from(args.settings.preset),
+            "preset": args.settings.preset,
             "settings": cfg,
             "seed": cfg.seed,
             "frame": { "center": frame.center, "scale": frame.scale },

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use ggl_core::io::{read_point_cloud, write_mesh};
+use ggl_core::sampler::Method;
 use ggl_model::fit::{IgrFitConfig, SdfNetConfig, reconstruct_igr};
 
 use crate::cli::ReconstructArgs;
@@ -13,9 +14,10 @@ use crate::progress::bar;
 
 /// The fit's settings: IGR's or DiffCD's defaults with the user's overrides.
 pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
-    let d = if args.sampler == "diffcd" {
+    let fit = &args.fit;
+    let d = if args.sampler == Method::DiffCd {
         IgrFitConfig {
-            surface_to_scan: args.diffcd_weight,
+            surface_to_scan: fit.diffcd_weight,
             ..IgrFitConfig::diffcd()
         }
     } else {
@@ -23,18 +25,18 @@ pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
     };
     IgrFitConfig {
         net: SdfNetConfig {
-            layers: args.igr_layers,
-            width: args.igr_width,
+            layers: fit.igr_layers,
+            width: fit.igr_width,
             // The point enters again at the middle, as in IGR.
-            skip: args.igr_layers / 2,
+            skip: fit.igr_layers / 2,
             seed: args.seed,
             ..Default::default()
         },
         steps: args.settings.steps.unwrap_or(d.steps),
         lr: args.settings.lr.map_or(d.lr, f64::from),
         lambda: args.settings.lambda.unwrap_or(d.lambda),
-        points: args.igr_points,
-        lr_half_life: args.igr_half_life,
+        points: fit.igr_points,
+        lr_half_life: fit.igr_half_life,
         mu: args.mu,
         seed: args.seed,
         ..d
@@ -56,7 +58,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         "IGR"
     };
     let pb = bar(cfg.steps as u64, &format!("{name} fit"));
-    let (mesh, report) = reconstruct_igr(&cloud, &cfg, args.resolution, &mut |step, loss| {
+    let (mesh, report) = reconstruct_igr(&cloud, &cfg, args.mesh.resolution, &mut |step, loss| {
         pb.set_position(step as u64 + 1);
         pb.set_message(format!("loss {loss:.4}"));
     })
@@ -64,7 +66,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     pb.finish_and_clear();
     write_mesh(&args.output, &mesh)?;
     if let Some(path) = &args.preview {
-        write_preview(path, &cloud, &args.sampler, &mesh)?;
+        write_preview(path, &cloud, args.sampler.name(), &mesh)?;
     }
     let total = started.elapsed().as_secs_f64();
     write_fit_report(args, cloud.len(), &cfg, &report, &mesh, total)?;

@@ -16,11 +16,11 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--samples applies to the learned samplers only: Poisson has one answer");
     }
     let config = PoissonConfig {
-        depth: args.poisson_depth,
-        screening: args.poisson_screening,
-        neighbors: args.poisson_neighbors,
-        trim_quantile: args.poisson_trim,
-        use_input_normals: !args.poisson_estimate_normals,
+        depth: args.poisson.poisson_depth,
+        screening: args.poisson.poisson_screening,
+        neighbors: args.poisson.poisson_neighbors,
+        trim_quantile: args.poisson.poisson_trim,
+        use_input_normals: !args.poisson.poisson_estimate_normals,
         ..Default::default()
     };
     config.validate()?;

@@ -39,7 +39,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             .map(|p| read_shape(p))
             .collect::<Result<_, _>>()?;
         let labels: Vec<String> = match &args.labels {
-            Some(l) => l.split(',').map(|s| s.trim().to_string()).collect(),
+            Some(l) => l.iter().map(|s| s.trim().to_string()).collect(),
             None => args
                 .grid
                 .iter()

@@ -25,7 +25,7 @@ pub fn run(args: &SampleArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--sigma-max must be a number above 0.002");
     }
     let started = Instant::now();
-    let model = model(args.model.as_deref())?;
+    let model = model(args.model.dir())?;
     let config = GenerateConfig {
         diffusion: PriorSamplingConfig {
             steps: args.steps,
@@ -33,7 +33,7 @@ pub fn run(args: &SampleArgs) -> anyhow::Result<ExitCode> {
             sigma_max: args.sigma_max,
             ..Default::default()
         },
-        resolution: args.resolution,
+        resolution: args.mesh.resolution,
         seed: args.seed,
     };
     std::fs::create_dir_all(&args.out)
@@ -86,7 +86,7 @@ pub fn run(args: &SampleArgs) -> anyhow::Result<ExitCode> {
     .write_png(&args.out.join("grid.png"))?;
     let ok = meshes.iter().filter(|(_, m)| m.is_some()).count();
     let doc = json!({
-        "model": args.model.as_ref().map_or("embedded default".into(), |d| d.display().to_string()),
+        "model": args.model.describe(),
         "settings": config,
         "shapes": report,
         "total_seconds": started.elapsed().as_secs_f64(),

@@ -1,7 +1,7 @@
 use std::process::ExitCode;
 
 use ggl_core::io::{read_mesh, write_json_atomically, write_point_cloud};
-use ggl_core::scan::{ScanConfig, ScanMode, scan_mesh};
+use ggl_core::scan::{ScanConfig, scan_mesh};
 
 use crate::cli::ScanArgs;
 
@@ -14,11 +14,7 @@ pub fn run(args: &ScanArgs) -> anyhow::Result<ExitCode> {
     }
     let mesh = read_mesh(&args.input)?;
     let config = ScanConfig {
-        mode: if args.mode == "incomplete" {
-            ScanMode::Incomplete
-        } else {
-            ScanMode::Sparse
-        },
+        mode: args.mode,
         scans: args.scans,
         noise: args.noise,
         ..Default::default()

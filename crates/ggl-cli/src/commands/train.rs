@@ -6,15 +6,15 @@ use ggl_core::io::write_json_atomically;
 use ggl_model::denoiser::DenoiserConfig;
 use ggl_model::device::autodiff_device;
 use ggl_model::train::{
-    SigmaLossConfig, StepReport, TrainPriorConfig, TrainVaeConfig, prior_sigma_losses, train_prior,
-    train_vae,
+    SigmaLossConfig, StepReport, TrainPriorConfig, TrainSummary, TrainVaeConfig,
+    prior_sigma_losses, train_prior, train_vae,
 };
 use ggl_model::vae::VaeConfig;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::cli::{TrainPriorArgs, TrainVaeArgs};
+use crate::cli::{TrainPriorArgs, TrainRunArgs, TrainVaeArgs};
 
 /// A `--config` file: both sections optional, each naming only what differs from the
 /// defaults.
@@ -90,14 +90,50 @@ fn report(pb: &ProgressBar) -> impl FnMut(&StepReport) + '_ {
     }
 }
 
+/// The config of `run`'s `--config` with its `--steps` and `--batch` applied.
+fn configs<M, T>(
+    run: &TrainRunArgs,
+    steps_batch: impl Fn(&mut T) -> (&mut usize, &mut usize),
+) -> anyhow::Result<(M, T)>
+where
+    M: DeserializeOwned + Default + Serialize,
+    T: DeserializeOwned + Default + Serialize,
+{
+    let (model, mut train): (M, T) = read(run.config.as_deref())?;
+    let (steps, batch) = steps_batch(&mut train);
+    if let Some(s) = run.steps {
+        *steps = s;
+    }
+    if let Some(b) = run.batch {
+        *batch = b;
+    }
+    Ok((model, train))
+}
+
+/// Train with a progress bar, then say what was trained.
+fn with_progress(
+    what: &str,
+    run: &TrainRunArgs,
+    steps: usize,
+    train: impl FnOnce(&mut dyn FnMut(&StepReport)) -> ggl_model::Result<TrainSummary>,
+) -> anyhow::Result<()> {
+    let pb = bar(steps);
+    let summary = train(&mut report(&pb))?;
+    pb.finish_and_clear();
+    println!(
+        "trained {what} for {} steps ({:.0} s of training); final loss {:.4}; run folder {}",
+        summary.steps,
+        summary.seconds,
+        summary.final_loss,
+        run.out.display()
+    );
+    Ok(())
+}
+
 pub fn vae(args: &TrainVaeArgs) -> anyhow::Result<ExitCode> {
-    let (model, mut train): (VaeConfig, TrainVaeConfig) = read(args.config.as_deref())?;
-    if let Some(s) = args.steps {
-        train.steps = s;
-    }
-    if let Some(b) = args.batch {
-        train.batch = b;
-    }
+    let run = &args.run;
+    let (model, mut train): (VaeConfig, TrainVaeConfig) =
+        configs(run, |t: &mut TrainVaeConfig| (&mut t.steps, &mut t.batch))?;
     if let Some(s) = args.shards {
         if s == 0 {
             anyhow::bail!("--shards must be at least 1");
@@ -107,54 +143,23 @@ pub fn vae(args: &TrainVaeArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &args.init {
         train.init = Some(dir.clone());
     }
-    let pb = bar(train.steps);
-    let summary = train_vae(
-        &args.data,
-        &args.out,
-        &model,
-        &train,
-        args.resume,
-        &autodiff_device(),
-        &mut report(&pb),
-    )?;
-    pb.finish_and_clear();
-    println!(
-        "trained the VAE for {} steps ({:.0} s of training); final loss {:.4}; run folder {}",
-        summary.steps,
-        summary.seconds,
-        summary.final_loss,
-        args.out.display()
-    );
+    let dev = autodiff_device();
+    with_progress("the VAE", run, train.steps, |on| {
+        train_vae(&run.data, &run.out, &model, &train, run.resume, &dev, on)
+    })?;
     Ok(ExitCode::SUCCESS)
 }
 
 pub fn prior(args: &TrainPriorArgs) -> anyhow::Result<ExitCode> {
-    let (model, mut train): (DenoiserConfig, TrainPriorConfig) = read(args.config.as_deref())?;
-    if let Some(s) = args.steps {
-        train.steps = s;
-    }
-    if let Some(b) = args.batch {
-        train.batch = b;
-    }
-    let pb = bar(train.steps);
-    let summary = train_prior(
-        &args.vae,
-        &args.data,
-        &args.out,
-        &model,
-        &train,
-        args.resume,
-        &autodiff_device(),
-        &mut report(&pb),
-    )?;
-    pb.finish_and_clear();
-    println!(
-        "trained the prior for {} steps ({:.0} s of training); final loss {:.4}; run folder {}",
-        summary.steps,
-        summary.seconds,
-        summary.final_loss,
-        args.out.display()
-    );
+    let run = &args.run;
+    let (model, train): (DenoiserConfig, TrainPriorConfig) =
+        configs(run, |t: &mut TrainPriorConfig| (&mut t.steps, &mut t.batch))?;
+    let (vae, dev) = (&args.vae, autodiff_device());
+    with_progress("the prior", run, train.steps, |on| {
+        train_prior(
+            vae, &run.data, &run.out, &model, &train, run.resume, &dev, on,
+        )
+    })?;
     if let Some(held_out) = &args.held_out {
         sigma_losses(args, held_out, train.input_points)?;
     }
@@ -169,9 +174,10 @@ fn sigma_losses(args: &TrainPriorArgs, held_out: &Path, input_points: usize) -> 
         ..Default::default()
     };
     let device = autodiff_device();
-    let measure = |data: &Path| prior_sigma_losses(&args.vae, &args.out, data, &config, &device);
+    let measure =
+        |data: &Path| prior_sigma_losses(&args.vae, &args.run.out, data, &config, &device);
     let held = measure(held_out)?;
-    let train = measure(&args.data)?;
+    let train = measure(&args.run.data)?;
     println!("sigma     held-out loss   training loss   held-out eps MSE (untrained)");
     for (h, t) in held.iter().zip(&train) {
         println!(
@@ -181,11 +187,11 @@ fn sigma_losses(args: &TrainPriorArgs, held_out: &Path, input_points: usize) -> 
     }
     let report = serde_json::json!({
         "held_out": held_out,
-        "data": args.data,
+        "data": args.run.data,
         "config": config,
         "held_out_losses": held,
         "training_losses": train,
     });
-    write_json_atomically(&args.out.join("sigma_loss.json"), &report)?;
+    write_json_atomically(&args.run.out.join("sigma_loss.json"), &report)?;
     Ok(())
 }

@@ -7,11 +7,19 @@ use crate::math::Real;
 use crate::rng::GglRng;
 use crate::sampler::preset::PAPER_SPARSE;
 use crate::sampler::unconditional::pf_ode;
-use crate::sampler::{Adam, Guidance, NoisePredictor, StepInfo, TracePoint, karras};
+use crate::sampler::{Adam, Guidance, NoisePredictor, OnStep, Progress, Sampled, karras};
 
 fn noise(n: usize, rng: &mut GglRng) -> Vec<Real> {
     (0..n)
         .map(|_| <StandardNormal as Distribution<Real>>::sample(&StandardNormal, rng))
+        .collect()
+}
+
+/// `z + sigma n`, `n ~ N(0, I)`: where DPS and DAPS start from the encoder's latent.
+fn noised(z: &[Real], sigma: Real, rng: &mut GglRng) -> Vec<Real> {
+    z.iter()
+        .zip(noise(z.len(), rng))
+        .map(|(a, e)| a + sigma * e)
         .collect()
 }
 
@@ -32,11 +40,11 @@ pub fn map(
     z0: &[Real],
     cfg: &MapConfig,
     rng: &mut GglRng,
-    on_step: &mut dyn FnMut(&StepInfo),
-) -> (Vec<Real>, Vec<TracePoint>) {
+    on_step: OnStep<'_>,
+) -> Sampled {
     let mut z = z0.to_vec();
     let mut adam = Adam::new(z.len());
-    let mut trace = Vec::new();
+    let mut progress = Progress::new(cfg.steps, on_step);
     for k in 0..cfg.steps {
         let l = guidance.evaluate(&z, rng);
         let g: Vec<Real> = l
@@ -46,17 +54,9 @@ pub fn map(
             .map(|(g, v)| g + 2.0 * cfg.xi * v)
             .collect();
         adam.step(&mut z, &g, cfg.lr);
-        if k % 10 == 0 || k + 1 == cfg.steps {
-            trace.push(TracePoint::new(k, 0.0, &l));
-        }
-        on_step(&StepInfo {
-            step: k + 1,
-            steps: cfg.steps,
-            sigma: 0.0,
-            loss: l.loss,
-        });
+        progress.record(k, 0.0, &l);
     }
-    (z, trace)
+    (z, progress.trace)
 }
 
 /// DPS: Heun steps of the probability-flow ODE on a Karras schedule from the encoder latent
@@ -98,17 +98,13 @@ pub fn dps(
     z_enc: &[Real],
     cfg: &DpsConfig,
     rng: &mut GglRng,
-    on_step: &mut dyn FnMut(&StepInfo),
-) -> (Vec<Real>, Vec<TracePoint>) {
+    on_step: OnStep<'_>,
+) -> Sampled {
     let sigmas = karras(cfg.sigma_max, cfg.sigma_min, cfg.steps, cfg.rho);
     let n = z_enc.len();
-    let mut z: Vec<Real> = z_enc
-        .iter()
-        .zip(noise(n, rng))
-        .map(|(a, e)| a + cfg.sigma_max * e)
-        .collect();
+    let mut z = noised(z_enc, cfg.sigma_max, rng);
     let mut adam = Adam::new(n);
-    let mut trace = Vec::new();
+    let mut progress = Progress::new(cfg.steps, on_step);
     for (k, &s) in sigmas.iter().enumerate() {
         let s_next = sigmas.get(k + 1).copied().unwrap_or(0.0);
         // The denoised estimate and the guidance gradient through it:
@@ -144,17 +140,9 @@ pub fn dps(
                 .zip(&g)
                 .for_each(|(a, v)| *a -= cfg.lr * v / norm);
         }
-        if k % 10 == 0 || k + 1 == cfg.steps {
-            trace.push(TracePoint::new(k, s, &l));
-        }
-        on_step(&StepInfo {
-            step: k + 1,
-            steps: cfg.steps,
-            sigma: s,
-            loss: l.loss,
-        });
+        progress.record(k, s, &l);
     }
-    (z, trace)
+    (z, progress.trace)
 }
 
 /// DAPS: annealing over noise levels; at each, the denoised estimate by the probability-flow
@@ -186,7 +174,7 @@ impl Default for DapsConfig {
             sigma_max: 1.0,
             sigma_min: 0.02,
             eta: 1e-4,
-            lr: 0.03,
+            lr: PAPER_SPARSE.lr,
         }
     }
 }
@@ -198,17 +186,12 @@ pub fn daps(
     z_enc: &[Real],
     cfg: &DapsConfig,
     rng: &mut GglRng,
-    on_step: &mut dyn FnMut(&StepInfo),
-) -> (Vec<Real>, Vec<TracePoint>) {
+    on_step: OnStep<'_>,
+) -> Sampled {
     let levels = karras(cfg.sigma_max, cfg.sigma_min, cfg.levels, 7.0);
     let n = z_enc.len();
-    let mut z: Vec<Real> = z_enc
-        .iter()
-        .zip(noise(n, rng))
-        .map(|(a, e)| a + cfg.sigma_max * e)
-        .collect();
-    let total = cfg.levels * cfg.inner_steps;
-    let mut trace = Vec::new();
+    let mut z = noised(z_enc, cfg.sigma_max, rng);
+    let mut progress = Progress::new(cfg.levels * cfg.inner_steps, on_step);
     let mut step = 0;
     for (k, &s) in levels.iter().enumerate() {
         let z0_hat = pf_ode(prior, &z, s, cfg.ode_steps);
@@ -221,16 +204,8 @@ pub fn daps(
                 z[i] += -(cfg.eta / (s * s)) * (z[i] - z0_hat[i]) + (2.0 * cfg.eta).sqrt() * e[i];
             }
             adam.step(&mut z, &l.gradient, cfg.lr);
-            if step % 10 == 0 || step + 1 == total {
-                trace.push(TracePoint::new(step, s, &l));
-            }
+            progress.record(step, s, &l);
             step += 1;
-            on_step(&StepInfo {
-                step,
-                steps: total,
-                sigma: s,
-                loss: l.loss,
-            });
         }
         if let Some(&next) = levels.get(k + 1) {
             for (a, e) in z.iter_mut().zip(noise(n, rng)) {
@@ -238,5 +213,5 @@ pub fn daps(
             }
         }
     }
-    (z, trace)
+    (z, progress.trace)
 }

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use crate::math::Real;
 use crate::rng::GglRng;
 use crate::sampler::preset::{PAPER_INCOMPLETE, PAPER_SPARSE, SamplerDefaults};
-use crate::sampler::{Adam, Guidance, NoisePredictor, SigmaSchedule, StepInfo, TracePoint};
+use crate::sampler::{Adam, Guidance, NoisePredictor, OnStep, Progress, Sampled, SigmaSchedule};
 
 /// How the guidance gradient moves the latent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -59,36 +59,44 @@ impl GgLangevinConfig {
     }
 }
 
-/// Run GG-Langevin from `z0` (Algorithm 1). Per step: the guidance loss and gradient at `z_k`;
-/// `z~ = z_k + sigma n`; `z_half = z~ - sigma/2 eps_hat(z~, sigma)`; an Adam step from `z_half`
-/// along the guidance gradient only. The last latent is returned as is, or denoised once when
-/// [`GgLangevinConfig::final_denoise`] asks for it.
+/// Run GG-Langevin from `z0`: the paper's Algorithm 1, the HDND update of its Eq. 4
+/// (`z~_t = z_t + sigma n`, `z_{t+1} = z~_t + sigma^2/2 s_sigma(z~_t) - eta grad_z L(z_t, P)`)
+/// with the guidance step taken by Adam. The prior's score is `s_sigma(z) = -eps_hat(z,
+/// sigma) / sigma`, so half-denoising subtracts half of the predicted noise. The last latent is
+/// returned as is, or denoised once when [`GgLangevinConfig::final_denoise`] asks for it.
 pub fn gg_langevin(
     prior: &dyn NoisePredictor,
     guidance: &dyn Guidance,
     z0: &[Real],
     config: &GgLangevinConfig,
     rng: &mut GglRng,
-    on_step: &mut dyn FnMut(&StepInfo),
-) -> (Vec<Real>, Vec<TracePoint>) {
+    on_step: OnStep<'_>,
+) -> Sampled {
     let mut z = z0.to_vec();
     let mut adam = Adam::new(z.len());
-    let mut trace = Vec::new();
+    let mut progress = Progress::new(config.steps, on_step);
     for k in 0..config.steps {
+        // Algorithm 1, geometric guidance: g_t = grad_z L(z_t, P), the loss of Eqs. 5-6 at
+        // the latent before noise (no-denoising).
         let l = guidance.evaluate(&z, rng);
         let sigma = config.schedule.sigma(k);
+        // Eq. 4, add noise: z~_t = z_t + sigma_t n, n ~ N(0, I).
         let noisy: Vec<Real> = z
             .iter()
             .map(|&v| {
                 v + sigma * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, rng)
             })
             .collect();
+        // Eq. 4, half-denoising: z^_t = z~_t + sigma_t^2 / 2 s_sigma(z~_t)
+        // = z~_t - sigma_t / 2 eps_hat(z~_t, sigma_t).
         let eps = prior.eps_hat(&noisy, sigma);
         let mut half: Vec<Real> = noisy
             .iter()
             .zip(&eps)
             .map(|(&x, &e)| x - 0.5 * sigma * e)
             .collect();
+        // Algorithm 1, Adam update: z_{t+1} = O_adam(z^_t, g_t); with a plain step, Eq. 4's
+        // z^_t - eta g_t.
         match config.guidance_step {
             GuidanceStep::Adam => adam.step(&mut half, &l.gradient, config.lr),
             GuidanceStep::Sgd => half
@@ -97,20 +105,12 @@ pub fn gg_langevin(
                 .for_each(|(x, g)| *x -= config.lr * g),
         }
         z = half;
-        if k % 10 == 0 || k + 1 == config.steps {
-            trace.push(TracePoint::new(k, sigma, &l));
-        }
-        on_step(&StepInfo {
-            step: k + 1,
-            steps: config.steps,
-            sigma,
-            loss: l.loss,
-        });
+        progress.record(k, sigma, &l);
     }
     if config.final_denoise && config.steps > 0 {
         let sigma = config.schedule.sigma(config.steps - 1);
         let eps = prior.eps_hat(&z, sigma);
         z.iter_mut().zip(&eps).for_each(|(x, e)| *x -= sigma * e);
     }
-    (z, trace)
+    (z, progress.trace)
 }

@@ -42,7 +42,44 @@ impl Default for IgrConfig {
     }
 }
 
-/// Draw the points of one step and evaluate the loss.
+/// The geometric loss of the paper's Eqs. 5-6 (IGR) from the decoder's values at the points of
+/// one step, with Siren's area term added when `w.mu > 0`:
+///
+/// - Eq. 6, surface term: `L_surf = 1/N sum_i |f(x_i)|` over the scan points `x_i`
+///   (`surface_sdf`);
+/// - Eq. 6, eikonal term: `L_eik = E (|grad_x f(x)| - 1)^2` over the eikonal points
+///   (`eikonal_gradients`: uniform points in `[-1, 1]^3` and jittered scan points);
+/// - Eq. 5: `L = L_surf + lambda L_eik`;
+/// - Siren: `+ mu |Omega| alpha / 2 E exp(-alpha |f(x)|)` over uniform points (`uniform_sdf`).
+///
+/// Returns `(L, L_surf, L_eik)`. This is the definition that [`LatentSdf::igr_loss`]
+/// implementations differentiate in the latent (ggl-model's on burn's autodiff; its tests hold
+/// it to this function).
+pub fn igr_loss_value(
+    surface_sdf: &[Real],
+    eikonal_gradients: &[Vector3],
+    uniform_sdf: &[Real],
+    w: &LossWeights,
+) -> (Real, Real, Real) {
+    let mean = |v: &mut dyn Iterator<Item = Real>, n: usize| v.sum::<Real>() / n.max(1) as Real;
+    let surface = mean(&mut surface_sdf.iter().map(|f| f.abs()), surface_sdf.len());
+    let eikonal = mean(
+        &mut eikonal_gradients.iter().map(|g| (g.norm() - 1.0).powi(2)),
+        eikonal_gradients.len(),
+    );
+    let mut loss = surface + w.lambda * eikonal;
+    if w.mu > 0.0 && !uniform_sdf.is_empty() {
+        let area = mean(
+            &mut uniform_sdf.iter().map(|f| (-w.alpha * f.abs()).exp()),
+            uniform_sdf.len(),
+        );
+        loss += w.siren_scale() * area;
+    }
+    (loss, surface, eikonal)
+}
+
+/// Draw the points of one step (the paper's IGR sampling: scan points, uniform points in the
+/// box and jittered scan points) and evaluate the loss at them.
 pub fn igr_step<R: Rng + ?Sized>(
     model: &dyn LatentSdf,
     z: &[Real],

@@ -4,17 +4,20 @@
 
 mod adam;
 mod baselines;
+mod choice;
 mod gg_langevin;
 mod igr;
 mod model;
 pub mod preset;
 mod schedule;
+pub mod toy;
 mod unconditional;
 
 pub use adam::Adam;
 pub use baselines::{DapsConfig, DpsConfig, MapConfig, daps, dps, map};
+pub use choice::{MAP_XI, Method, Overrides, Sampler, SamplerKind, sampler_config};
 pub use gg_langevin::{GgLangevinConfig, GuidanceStep, gg_langevin};
-pub use igr::{IgrConfig, IgrGuidance, igr_step};
+pub use igr::{IgrConfig, IgrGuidance, igr_loss_value, igr_step};
 pub use model::{Guidance, LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
 pub use preset::{Preset, SamplerDefaults};
 pub use schedule::{SigmaSchedule, karras};
@@ -23,6 +26,12 @@ pub use unconditional::{PriorSamplingConfig, sample_prior};
 use serde::Serialize;
 
 use crate::math::Real;
+
+/// What a sampler returns: the final latent and the loss trace.
+pub type Sampled = (Vec<Real>, Vec<TracePoint>);
+
+/// The callback a sampler reports each step to.
+pub type OnStep<'a> = &'a mut dyn FnMut(&StepInfo);
 
 /// What a sampler reports after each step.
 #[derive(Clone, Copy, Debug)]
@@ -61,5 +70,36 @@ impl TracePoint {
             surface: l.surface,
             eikonal: l.eikonal,
         }
+    }
+}
+
+/// What every sampler records of its steps: the loss trace (every 10 steps and the last) and
+/// the report to its caller after each step.
+struct Progress<'a> {
+    steps: usize,
+    trace: Vec<TracePoint>,
+    on_step: OnStep<'a>,
+}
+
+impl<'a> Progress<'a> {
+    fn new(steps: usize, on_step: OnStep<'a>) -> Self {
+        Progress {
+            steps,
+            trace: Vec::new(),
+            on_step,
+        }
+    }
+
+    /// Step `k` (from 0) at noise level `sigma` with guidance loss `l` is done.
+    fn record(&mut self, k: usize, sigma: Real, l: &LossAndGradient) {
+        if k.is_multiple_of(10) || k + 1 == self.steps {
+            self.trace.push(TracePoint::new(k, sigma, l));
+        }
+        (self.on_step)(&StepInfo {
+            step: k + 1,
+            steps: self.steps,
+            sigma,
+            loss: l.loss,
+        });
     }
 }

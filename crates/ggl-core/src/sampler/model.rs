@@ -14,7 +14,7 @@ pub trait NoisePredictor {
     fn eps_hat_vjp(&self, z: &[Real], sigma: Real, v: &[Real]) -> (Vec<Real>, Vec<Real>);
 }
 
-/// Weights of the geometric loss terms.
+/// Weights of the geometric loss terms ([`crate::sampler::igr_loss_value`] defines the loss).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LossWeights {
     /// Weight of the eikonal term (lambda).
@@ -23,6 +23,16 @@ pub struct LossWeights {
     pub mu: Real,
     /// Sharpness of the Siren term (alpha).
     pub alpha: Real,
+}
+
+impl LossWeights {
+    /// The volume |Omega| of the box `[-1, 1]^3` the Siren term integrates over.
+    pub const DOMAIN_VOLUME: Real = 8.0;
+
+    /// The factor of the Siren term's mean `E exp(-alpha |f|)`: `mu |Omega| alpha / 2`.
+    pub fn siren_scale(&self) -> Real {
+        self.mu * Self::DOMAIN_VOLUME * self.alpha / 2.0
+    }
 }
 
 /// The geometric loss at a latent, with its gradient in the latent.
@@ -38,7 +48,8 @@ pub struct LossAndGradient {
     pub gradient: Vec<Real>,
 }
 
-/// A decoder that can evaluate the IGR loss and its gradient in the latent.
+/// A decoder that can evaluate the IGR loss ([`crate::sampler::igr_loss_value`]) and its
+/// gradient in the latent.
 pub trait LatentSdf {
     /// Length of a latent vector.
     fn latent_len(&self) -> usize;

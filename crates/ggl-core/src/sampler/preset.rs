@@ -16,9 +16,11 @@ use crate::scan::ScanMode;
 
 /// Which row of the table a reconstruction starts from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Preset {
-    /// Measured best for the built-in model on the held-out shapes.
+    /// Measured best for the built-in model on the held-out shapes (BENCHMARKS.md, "Choosing
+    /// the defaults").
     #[default]
     Tuned,
     /// The paper's settings.
@@ -76,7 +78,7 @@ pub struct SamplerDefaults {
     pub sigma_end: Option<Real>,
     /// The guidance step size beta (Adam's learning rate) of GG-Langevin, MAP and DAPS.
     pub lr: Real,
-    /// The eikonal weight lambda of the geometric loss (the paper's Eq. 7), for every sampler.
+    /// The eikonal weight lambda of the geometric loss (the paper's Eq. 5), for every sampler.
     pub lambda: Real,
     /// DPS's noise levels (its schedule, not a budget).
     pub dps_steps: usize,

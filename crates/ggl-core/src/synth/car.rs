@@ -2,7 +2,7 @@
 //! Front towards +x, width along z.
 
 use crate::math::{Point3, Vector3};
-use crate::synth::csg::{Csg, Primitive};
+use crate::synth::csg::{Csg, Primitive, Torus};
 use crate::synth::draw::Draw;
 use crate::synth::parts::{capsule, cylinder, round_box};
 
@@ -90,12 +90,12 @@ pub fn car(d: &mut Draw) -> Csg {
             let x = sx * (hx - overhang);
             let z = sz * (hz - ww / 2.0 + 0.01);
             if tyre {
-                parts.push(Csg::Part(Primitive::Torus {
+                parts.push(Csg::Part(Primitive::Torus(Torus {
                     center: Point3::new(x, wr, z),
                     axis: 2,
                     major: wr - ww * 0.4,
                     minor: ww * 0.45,
-                }));
+                })));
                 parts.push(cylinder(
                     Point3::new(x, wr, z - ww * 0.3),
                     Point3::new(x, wr, z + ww * 0.3),

@@ -61,29 +61,90 @@ pub enum Primitive {
         /// Semi-axes.
         radii: Vector3,
     },
-    /// A torus around the axis `axis` (0, 1 or 2) through `center`.
-    Torus {
-        /// Centre.
-        center: Point3,
-        /// The axis it turns around.
-        axis: usize,
-        /// Distance from the centre to the tube's centre line.
-        major: Real,
-        /// Tube radius.
-        minor: Real,
-    },
-    /// A convex polygon extruded to `half_thickness` on both sides of its plane, with rounded
-    /// rims: wings (polygon in x-z, extruded along y) and fins (polygon in x-y, along z).
-    Slab {
-        /// Polygon corners: `(x, z)` when extruded along y, `(x, y)` when along z.
-        polygon: Vec<[Real; 2]>,
-        /// The extrusion axis: 1 (y) or 2 (z).
-        axis: usize,
-        /// Coordinate of the mid-plane along the extrusion axis.
-        offset: Real,
-        /// Half the thickness.
-        half_thickness: Real,
-    },
+    /// A torus.
+    Torus(Torus),
+    /// A convex polygon extruded on both sides of its plane, with rounded rims.
+    Slab(Slab),
+}
+
+/// A torus around the axis `axis` (0, 1 or 2) through `center`.
+#[derive(Clone, Debug)]
+pub struct Torus {
+    /// Centre.
+    pub center: Point3,
+    /// The axis it turns around.
+    pub axis: usize,
+    /// Distance from the centre to the tube's centre line.
+    pub major: Real,
+    /// Tube radius.
+    pub minor: Real,
+}
+
+/// A convex polygon extruded to `half_thickness` on both sides of its plane, with rounded
+/// rims: wings (polygon in x-z, extruded along y) and fins (polygon in x-y, along z).
+#[derive(Clone, Debug)]
+pub struct Slab {
+    /// Polygon corners: `(x, z)` when extruded along y, `(x, y)` when along z.
+    pub polygon: Vec<[Real; 2]>,
+    /// The extrusion axis: 1 (y) or 2 (z).
+    pub axis: usize,
+    /// Coordinate of the mid-plane along the extrusion axis.
+    pub offset: Real,
+    /// Half the thickness.
+    pub half_thickness: Real,
+}
+
+impl Torus {
+    /// Signed distance at `p`.
+    pub fn sdf(&self, p: &Point3) -> Real {
+        let q = p - self.center;
+        let (u, v, w) = match self.axis {
+            0 => (q.y, q.z, q.x),
+            1 => (q.x, q.z, q.y),
+            _ => (q.x, q.y, q.z),
+        };
+        length2(length2(u, v) - self.major, w) - self.minor
+    }
+
+    /// A box around it.
+    pub fn aabb(&self) -> Aabb {
+        let mut e = Vector3::repeat(self.major + self.minor);
+        e[self.axis] = self.minor;
+        Aabb::new(self.center - e, self.center + e)
+    }
+}
+
+impl Slab {
+    /// Signed distance at `p`.
+    pub fn sdf(&self, p: &Point3) -> Real {
+        let (a, b, h) = if self.axis == 2 {
+            (p.x, p.y, p.z - self.offset)
+        } else {
+            (p.x, p.z, p.y - self.offset)
+        };
+        // Rounded rim: shrink the extrusion by the half thickness, then inflate.
+        let half = self.half_thickness * 0.5;
+        let d2 = convex_polygon_2d(&self.polygon, a, b) + half;
+        let dy = h.abs() - half;
+        let outside = length2(d2.max(0.0), dy.max(0.0));
+        outside + d2.max(dy).min(0.0) - half
+    }
+
+    /// A box around it.
+    pub fn aabb(&self) -> Aabb {
+        let mut b = Aabb::empty();
+        for c in &self.polygon {
+            let p = if self.axis == 2 {
+                Point3::new(c[0], c[1], self.offset)
+            } else {
+                Point3::new(c[0], self.offset, c[1])
+            };
+            b.grow(&p);
+        }
+        let mut e = Vector3::zeros();
+        e[self.axis] = self.half_thickness;
+        Aabb::new(b.mins - e, b.maxs + e)
+    }
 }
 
 fn length2(x: Real, y: Real) -> Real {
@@ -159,37 +220,8 @@ impl Primitive {
                     k0 * (k0 - 1.0) / k1
                 }
             }
-            Primitive::Torus {
-                center,
-                axis,
-                major,
-                minor,
-            } => {
-                let q = p - center;
-                let (u, v, w) = match axis {
-                    0 => (q.y, q.z, q.x),
-                    1 => (q.x, q.z, q.y),
-                    _ => (q.x, q.y, q.z),
-                };
-                length2(length2(u, v) - major, w) - minor
-            }
-            Primitive::Slab {
-                polygon,
-                axis,
-                offset,
-                half_thickness,
-            } => {
-                let (a, b, h) = if *axis == 2 {
-                    (p.x, p.y, p.z - offset)
-                } else {
-                    (p.x, p.z, p.y - offset)
-                };
-                // Rounded rim: shrink the extrusion by the half thickness, then inflate.
-                let d2 = convex_polygon_2d(polygon, a, b) + half_thickness * 0.5;
-                let dy = h.abs() - half_thickness * 0.5;
-                let outside = length2(d2.max(0.0), dy.max(0.0));
-                outside + d2.max(dy).min(0.0) - half_thickness * 0.5
-            }
+            Primitive::Torus(t) => t.sdf(p),
+            Primitive::Slab(s) => s.sdf(p),
         }
     }
 
@@ -213,35 +245,8 @@ impl Primitive {
                 Aabb::new(a.inf(b) - e, a.sup(b) + e)
             }
             Primitive::Ellipsoid { center, radii } => Aabb::new(center - radii, center + radii),
-            Primitive::Torus {
-                center,
-                axis,
-                major,
-                minor,
-            } => {
-                let mut e = Vector3::repeat(major + minor);
-                e[*axis] = *minor;
-                Aabb::new(center - e, center + e)
-            }
-            Primitive::Slab {
-                polygon,
-                axis,
-                offset,
-                half_thickness,
-            } => {
-                let mut b = Aabb::empty();
-                for c in polygon {
-                    let p = if *axis == 2 {
-                        Point3::new(c[0], c[1], *offset)
-                    } else {
-                        Point3::new(c[0], *offset, c[1])
-                    };
-                    b.grow(&p);
-                }
-                let mut e = Vector3::zeros();
-                e[*axis] = *half_thickness;
-                Aabb::new(b.mins - e, b.maxs + e)
-            }
+            Primitive::Torus(t) => t.aabb(),
+            Primitive::Slab(s) => s.aabb(),
         }
     }
 }
@@ -319,12 +324,12 @@ mod tests {
         assert!((c.distance(&Point3::new(1.0, 0.5, 0.0)) - 0.5).abs() < 1e-6);
         assert!((c.distance(&Point3::new(0.0, 1.5, 0.0)) - 0.5).abs() < 1e-6);
         assert!((c.distance(&Point3::new(0.0, 0.5, 0.0)) + 0.5).abs() < 1e-6);
-        let s = Primitive::Slab {
+        let s = Primitive::Slab(Slab {
             polygon: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]],
             axis: 1,
             offset: 0.0,
             half_thickness: 0.1,
-        };
+        });
         assert!((s.distance(&Point3::new(0.5, 1.0, 0.5)) - 0.9).abs() < 1e-6);
         assert!(s.distance(&Point3::new(0.5, 0.0, 0.5)) < 0.0);
         assert!((s.distance(&Point3::new(-1.0, 0.0, 0.5)) - 1.0).abs() < 1e-6);

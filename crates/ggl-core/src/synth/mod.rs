@@ -11,6 +11,7 @@ mod car;
 mod chair;
 pub mod csg;
 mod draw;
+mod index;
 mod parts;
 mod table;
 
@@ -27,8 +28,10 @@ use crate::shape::TriMesh;
 
 pub use csg::Csg;
 pub use draw::Draw;
+pub use index::{INDEX_FILE, SynthEntry, SynthIndex};
 
 /// A shape family.
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Category {
@@ -83,6 +86,7 @@ impl FromStr for Category {
 }
 
 /// A data split.
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Split {

@@ -1,7 +1,7 @@
 //! Shorthands for the primitives the categories are made of.
 
 use crate::math::{Point3, Real, Vector3};
-use crate::synth::csg::{Csg, Primitive};
+use crate::synth::csg::{Csg, Primitive, Slab};
 
 pub fn round_box(center: Point3, half: Vector3, radius: Real) -> Csg {
     Csg::Part(Primitive::RoundBox {
@@ -42,20 +42,20 @@ pub fn ellipsoid(center: Point3, radii: Vector3) -> Csg {
 
 /// A slab whose polygon lies in x-z (extruded along y) at height `y`.
 pub fn horizontal_slab(polygon: Vec<[Real; 2]>, y: Real, half_thickness: Real) -> Csg {
-    Csg::Part(Primitive::Slab {
+    Csg::Part(Primitive::Slab(Slab {
         polygon,
         axis: 1,
         offset: y,
         half_thickness,
-    })
+    }))
 }
 
 /// A slab whose polygon lies in x-y (extruded along z) at depth `z`.
 pub fn vertical_slab(polygon: Vec<[Real; 2]>, z: Real, half_thickness: Real) -> Csg {
-    Csg::Part(Primitive::Slab {
+    Csg::Part(Primitive::Slab(Slab {
         polygon,
         axis: 2,
         offset: z,
         half_thickness,
-    })
+    }))
 }

@@ -70,15 +70,17 @@ fn legacy_noise_scale() -> f32 {
 impl DenoiserConfig {
     /// Check the sizes fit together.
     pub fn validate(&self) -> crate::Result<()> {
-        let bad = |m: String| Err(crate::ModelError::Invalid(m));
-        if self.tokens == 0
-            || self.channels == 0
-            || self.width == 0
-            || self.heads == 0
-            || self.blocks == 0
-        {
-            return bad("denoiser sizes must all be positive".into());
-        }
+        let bad = |m: String| Err(crate::ModelError::InvalidSetting(m));
+        crate::error::require_positive(
+            "denoiser sizes",
+            &[
+                self.tokens,
+                self.channels,
+                self.width,
+                self.heads,
+                self.blocks,
+            ],
+        )?;
         if !self.width.is_multiple_of(self.heads) || !self.noise_embedding.is_multiple_of(2) {
             return bad("width must be a multiple of heads and the noise embedding even".into());
         }

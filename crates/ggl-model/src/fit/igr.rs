@@ -103,7 +103,7 @@ impl IgrFitConfig {
     /// Refuse settings that cannot fit.
     pub fn validate(&self) -> Result<()> {
         self.net.validate()?;
-        let bad = |m: &str| Err(ModelError::Invalid(format!("IGR fit: {m}")));
+        let bad = |m: &str| Err(ModelError::InvalidSetting(format!("IGR fit: {m}")));
         if self.steps == 0 || self.points == 0 {
             return bad("steps and points must be at least 1");
         }
@@ -265,7 +265,7 @@ pub fn fit_igr(
         let value = |t: &Tensor<1>| t.clone().into_scalar::<f32>();
         let l = value(&loss);
         if !l.is_finite() {
-            return Err(ModelError::Invalid(format!(
+            return Err(ModelError::Diverged(format!(
                 "the IGR fit diverged at step {step}; lower the learning rate"
             )));
         }
@@ -322,7 +322,7 @@ pub fn mesh_net(net: &SdfNet, resolution: usize) -> Result<TriMesh> {
     };
     let (mesh, _) = extract_hierarchical(&GridSpec::cube(resolution), &oracle, &hier)?;
     if mesh.triangles.is_empty() {
-        return Err(ModelError::Invalid(
+        return Err(ModelError::NoSurface(
             "the fitted field has no zero level set inside [-1, 1]^3".into(),
         ));
     }
@@ -338,7 +338,7 @@ pub fn reconstruct_igr(
     on_step: &mut dyn FnMut(usize, f32),
 ) -> Result<(TriMesh, IgrFitReport)> {
     let frame = Normalization::unit_sphere(&cloud.points).ok_or_else(|| {
-        ModelError::Invalid("the point cloud is empty or all its points coincide".into())
+        ModelError::InvalidInput("the point cloud is empty or all its points coincide".into())
     })?;
     let unit = PointCloud {
         points: cloud

@@ -49,7 +49,7 @@ impl Default for SdfNetConfig {
 impl SdfNetConfig {
     /// Refuse sizes that make no network.
     pub fn validate(&self) -> Result<()> {
-        let bad = |m: String| Err(ModelError::Invalid(format!("SDF network: {m}")));
+        let bad = |m: String| Err(ModelError::InvalidSetting(format!("SDF network: {m}")));
         if self.layers == 0 || self.width < 8 {
             return bad(format!(
                 "needs at least one layer of width 8 (got {} of {})",

@@ -13,7 +13,7 @@ use crate::{ModelError, Result};
 pub struct CheckpointState {
     /// Steps completed.
     pub step: usize,
-    /// Training seconds so far (over all sessions).
+    /// Training seconds so far (over every resume of the run).
     pub seconds: f64,
 }
 

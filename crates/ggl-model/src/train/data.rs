@@ -53,7 +53,7 @@ impl ShapeSet {
         collect_npz(dir, &mut paths)?;
         paths.sort();
         if paths.is_empty() {
-            return Err(ModelError::Invalid(format!(
+            return Err(ModelError::RunFolder(format!(
                 "{}: no .npz training samples (make them with `ggl data prepare`)",
                 dir.display()
             )));

@@ -54,7 +54,7 @@ impl LatentCache {
             let vec = |t: Tensor<3>| {
                 t.into_data()
                     .try_to_vec::<f32>()
-                    .map_err(|e| ModelError::Invalid(format!("{e:?}")))
+                    .map_err(|e| ModelError::TensorData(format!("{e:?}")))
             };
             mean.extend(vec(post.mean)?);
             std.extend(vec(post.log_var.mul_scalar(0.5).exp())?);

@@ -26,7 +26,7 @@ pub struct StepReport {
     pub loss: f64,
     /// Its named parts.
     pub parts: Vec<(String, f64)>,
-    /// Throughput of this session.
+    /// Throughput since this invocation started (or resumed) the run.
     pub steps_per_second: f64,
 }
 
@@ -35,7 +35,7 @@ pub struct StepReport {
 pub struct TrainSummary {
     /// Steps done in all.
     pub steps: usize,
-    /// Training seconds in all (over resumed sessions).
+    /// Training seconds in all (over every resume of the run).
     pub seconds: f64,
     /// The last step's loss.
     pub final_loss: f64,

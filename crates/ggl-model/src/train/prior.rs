@@ -92,18 +92,18 @@ pub fn train_prior(
         t.steps = new.steps
     })?;
     if dc.tokens != vc.tokens || dc.channels != vc.channels {
-        return Err(ModelError::Invalid(format!(
+        return Err(ModelError::LatentMismatch(format!(
             "the denoiser's latent shape {}x{} differs from the VAE's {}x{}",
             dc.tokens, dc.channels, vc.tokens, vc.channels
         )));
     }
     if vc.architecture == VaeArchitecture::Grid && !dc.positions {
-        return Err(ModelError::Invalid(
+        return Err(ModelError::InvalidSetting(
             "the grid VAE's latent tokens have fixed places: set \"positions\": true in the prior's model config".into(),
         ));
     }
     if dc.classes > 0 && dc.classes < set.classes.len() {
-        return Err(ModelError::Invalid(format!(
+        return Err(ModelError::InvalidSetting(format!(
             "{} classes configured for {} in the data",
             dc.classes,
             set.classes.len()

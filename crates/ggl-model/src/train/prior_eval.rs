@@ -67,12 +67,14 @@ pub fn prior_sigma_losses(
     device: &Device,
 ) -> Result<Vec<SigmaLoss>> {
     if config.draws == 0 || config.batch == 0 || config.input_points == 0 {
-        return Err(ModelError::Invalid(
+        return Err(ModelError::InvalidSetting(
             "draws, batch and input points must be at least 1".into(),
         ));
     }
     if let Some(s) = config.sigmas.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
-        return Err(ModelError::Invalid(format!("sigma {s} is not positive")));
+        return Err(ModelError::InvalidSetting(format!(
+            "sigma {s} is not positive"
+        )));
     }
     let device = device.clone().without_autodiff();
     let (vc, vae) = load_run(vae_run, &device, |c: &VaeConfig, d| {
@@ -84,7 +86,7 @@ pub fn prior_sigma_losses(
         Ok(Denoiser::new(c, d))
     })?;
     if dc.tokens != vc.tokens || dc.channels != vc.channels {
-        return Err(ModelError::Invalid(format!(
+        return Err(ModelError::LatentMismatch(format!(
             "{}: the prior's latent shape {}x{} differs from the VAE's {}x{}",
             prior_run.display(),
             dc.tokens,
@@ -132,7 +134,7 @@ pub fn prior_sigma_losses(
                     .eps_hat(t, s, class)
                     .into_data()
                     .try_to_vec::<f32>()
-                    .map_err(|e| ModelError::Invalid(format!("{e:?}")))?;
+                    .map_err(|e| ModelError::TensorData(format!("{e:?}")))?;
                 let c_skip = sigma / (1.0 + sigma * sigma);
                 for ((h, e), x) in eps_hat.iter().zip(&eps).zip(&noisy) {
                     err += ((h - e) as f64).powi(2);

@@ -36,7 +36,7 @@ where
 {
     if resume {
         let ckpt = checkpoint::load(out)?.ok_or_else(|| {
-            ModelError::Invalid(format!("{}: no checkpoint to resume from", out.display()))
+            ModelError::RunFolder(format!("{}: no checkpoint to resume from", out.display()))
         })?;
         let c: C = read_config(&out.join("config.json"))?;
         let mut t: T = read_config(&out.join("train.json"))?;
@@ -44,7 +44,7 @@ where
         Ok((c, t, Some(ckpt)))
     } else {
         if checkpoint::load(out)?.is_some() {
-            return Err(ModelError::Invalid(format!(
+            return Err(ModelError::RunFolder(format!(
                 "{}: already holds a training run; pass --resume to continue it or choose another folder",
                 out.display()
             )));
@@ -69,7 +69,7 @@ pub(crate) struct LoopSettings<'a, C> {
     pub lr: LrSchedule,
     /// Seconds between checkpoints.
     pub checkpoint_seconds: f64,
-    /// Stop once this many seconds of training (over all sessions) are done, even before
+    /// Stop once this many seconds of training (over every resume of the run) are done, even before
     /// `steps`; `None`: no limit.
     pub max_seconds: Option<f64>,
 }
@@ -124,7 +124,7 @@ where
         .devices()
         .into_iter()
         .next()
-        .ok_or_else(|| ModelError::Invalid("the model has no parameters".into()))?;
+        .ok_or_else(|| ModelError::InvalidSetting("the model has no parameters".into()))?;
     // Forked here, in turn: a lazily initialised parameter is drawn from the device's random
     // stream on first use, and clones share that initialisation, so the first fork fixes every
     // value in a deterministic order before the threads start.
@@ -190,7 +190,7 @@ pub(crate) fn run_steps<M: Weights, C: Serialize>(
      -> Result<()> {
         let opt = optim
             .into_bytes()
-            .map_err(|e| ModelError::Invalid(format!("cannot serialise the optimizer: {e}")))?;
+            .map_err(|e| ModelError::Serialize(format!("cannot serialise the optimizer: {e}")))?;
         checkpoint::save(
             s.out,
             &CheckpointState { step, seconds },
@@ -220,7 +220,7 @@ pub(crate) fn run_steps<M: Weights, C: Serialize>(
         row.push(dt);
         log.push(step, row);
         if !total.is_finite() {
-            return Err(ModelError::Invalid(format!(
+            return Err(ModelError::Diverged(format!(
                 "loss became {total} at step {step}; lower the learning rate"
             )));
         }

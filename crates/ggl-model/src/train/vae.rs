@@ -51,7 +51,7 @@ pub struct TrainVaeConfig {
     pub seed: u64,
     /// Seconds between checkpoints. Default 120.
     pub checkpoint_seconds: f64,
-    /// A budget of training seconds (over resumed sessions): training stops at the first
+    /// A budget of training seconds (over every resume of the run): training stops at the first
     /// step past it, even before `steps` (for comparing models at equal time; the step count
     /// then depends on the machine). Default none.
     pub max_seconds: Option<f64>,
@@ -245,7 +245,7 @@ pub fn train_vae(
     let (vc, tc, ckpt) = open_run(out, resume, vae_config, train, |t, new| t.steps = new.steps)?;
     vc.validate()?;
     if tc.batch == 0 || tc.steps == 0 {
-        return Err(ModelError::Invalid(
+        return Err(ModelError::InvalidSetting(
             "steps and batch must be positive".into(),
         ));
     }

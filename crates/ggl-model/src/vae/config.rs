@@ -133,16 +133,18 @@ impl VaeConfig {
 
     /// Check the sizes fit together.
     pub fn validate(&self) -> crate::Result<()> {
-        let bad = |m: String| Err(crate::ModelError::Invalid(m));
-        if self.tokens == 0
-            || self.channels == 0
-            || self.width == 0
-            || self.heads == 0
-            || self.frequencies == 0
-            || self.ff_mult == 0
-        {
-            return bad("VAE sizes must all be positive".into());
-        }
+        let bad = |m: String| Err(crate::ModelError::InvalidSetting(m));
+        crate::error::require_positive(
+            "VAE sizes",
+            &[
+                self.tokens,
+                self.channels,
+                self.width,
+                self.heads,
+                self.frequencies,
+                self.ff_mult,
+            ],
+        )?;
         if !self.width.is_multiple_of(self.heads) {
             return bad(format!(
                 "width {} is not a multiple of heads {}",

@@ -43,6 +43,10 @@ const WORDS: &[(&str, &[&str])] = &[
 /// Words that make a name a group of objects rather than one ("table and chairs").
 const GROUP_WORDS: &[&str] = &["and", "with", "set", "group"];
 
+/// The furniture categories an import can keep, in [`furniture_category`]'s naming.
+pub const FURNITURE_CATEGORIES: [&str; 7] =
+    ["chair", "sofa", "bed", "table", "lamp", "bench", "cabinet"];
+
 /// The category of a model named `name` (chair, sofa, bed, table, lamp, bench or cabinet), or
 /// `None` when no category word appears, or when the name joins objects of two categories.
 pub fn furniture_category(name: &str) -> Option<&'static str> {

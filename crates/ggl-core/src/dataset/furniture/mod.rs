@@ -7,5 +7,5 @@ mod category;
 mod import;
 
 pub use catalog::{Catalog, CatalogEntry};
-pub use category::furniture_category;
+pub use category::{FURNITURE_CATEGORIES, furniture_category};
 pub use import::{ImportConfig, ImportReport, ImportedModel, SkippedModel, import_catalog};

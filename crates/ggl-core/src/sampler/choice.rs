@@ -1,29 +1,26 @@
-//! The configuration of each sampler on the two kinds of scan: a row of the preset table
-//! ([`ggl_core::sampler::preset`], the paper's settings or the ones measured best for the
-//! built-in model) with a user's overrides; one place that `ggl reconstruct`, `ggl demo` and
-//! `ggl bench` share.
+//! The choice of sampler and its settings on the two kinds of scan: a row of the preset table
+//! ([`crate::sampler::preset`], the paper's settings or the ones measured best for the built-in
+//! model) with a user's overrides. `ggl reconstruct`, `ggl demo` and `ggl bench` all configure
+//! their samplers here.
 
 use std::fmt;
 use std::str::FromStr;
 
-pub use ggl_core::sampler::Preset;
-use ggl_core::sampler::{
-    DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, MapConfig, SamplerDefaults,
-};
 use serde::{Deserialize, Serialize};
 
-/// The kind of input, which picks the paper's settings: sparse scans get the constant
-/// schedule, incomplete ones the cosine schedule.
-pub use ggl_core::scan::ScanMode;
-
-use crate::reconstruct::{InputFrame, ReconstructConfig, Sampler};
-use crate::{ModelError, Result};
+use crate::error::{Error, Result};
+use crate::math::Real;
+use crate::sampler::{
+    DapsConfig, DpsConfig, GgLangevinConfig, IgrConfig, MapConfig, Preset, SamplerDefaults,
+};
+use crate::scan::ScanMode;
 
 /// Which sampler, without its settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum SamplerKind {
-    /// GG-Langevin.
+    /// GG-Langevin (the paper's Algorithm 1).
     GgLangevin,
     /// MAP optimisation.
     Map,
@@ -64,17 +61,105 @@ impl fmt::Display for SamplerKind {
 }
 
 impl FromStr for SamplerKind {
-    type Err = ModelError;
+    type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         SamplerKind::ALL
             .into_iter()
             .find(|k| k.name() == s)
             .ok_or_else(|| {
-                ModelError::Invalid(format!(
+                Error::InvalidArgument(format!(
                     "unknown sampler `{s}` (expected gg-langevin, map, dps, daps or encoder)"
                 ))
             })
     }
+}
+
+/// A way to reconstruct a surface: one of the samplers in the learned model's latent space, or
+/// a method with no learned model. The rows of `ggl bench` and the choices of `ggl reconstruct
+/// --sampler`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// One of the samplers.
+    Sampler(SamplerKind),
+    /// Screened Poisson reconstruction with normals estimated from the points
+    /// ([`crate::surface::poisson_reconstruct`]).
+    Poisson,
+    /// A network fitted to the input alone with IGR's loss (`ggl_model::fit`).
+    Igr,
+    /// The same fit with DiffCD's loss.
+    DiffCd,
+    /// The sphere around the input's centre whose radius is the points' mean distance from
+    /// it: the benchmark's trivial reference.
+    Sphere,
+}
+
+impl Method {
+    /// Every method: the samplers in the paper's table order, then the others.
+    pub const ALL: [Method; 9] = [
+        Method::Sampler(SamplerKind::Encoder),
+        Method::Sampler(SamplerKind::Map),
+        Method::Sampler(SamplerKind::Dps),
+        Method::Sampler(SamplerKind::Daps),
+        Method::Sampler(SamplerKind::GgLangevin),
+        Method::Poisson,
+        Method::Igr,
+        Method::DiffCd,
+        Method::Sphere,
+    ];
+
+    /// Its name on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Sampler(k) => k.name(),
+            Method::Poisson => "poisson",
+            Method::Igr => "igr",
+            Method::DiffCd => "diffcd",
+            Method::Sphere => "sphere",
+        }
+    }
+
+    /// The names of `methods`.
+    pub fn names(methods: &[Method]) -> Vec<&'static str> {
+        methods.iter().map(|m| m.name()).collect()
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                Error::InvalidArgument(format!(
+                    "unknown method `{s}` (expected one of {})",
+                    Method::names(&Method::ALL).join(", ")
+                ))
+            })
+    }
+}
+
+/// The sampler that turns the encoding into the final latent, with its settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "name", rename_all = "kebab-case")]
+pub enum Sampler {
+    /// GG-Langevin (the paper's method).
+    GgLangevin(GgLangevinConfig),
+    /// Adam on the loss plus a latent norm penalty.
+    Map(MapConfig),
+    /// Diffusion posterior sampling.
+    Dps(DpsConfig),
+    /// Decoupled annealed posterior sampling.
+    Daps(DapsConfig),
+    /// The encoder's latent, decoded as is.
+    Encoder,
 }
 
 /// The weight xi of MAP's latent penalty `xi |u|^2`, which the paper does not give. The prior's
@@ -82,7 +167,7 @@ impl FromStr for SamplerKind {
 /// model) and this makes the penalty about 0.005, the size of the surface term of a good fit. At
 /// 1e-3 the penalty outweighed the loss a hundredfold and pulled every latent towards zero (its
 /// surface shrank or vanished on all test shapes tried).
-pub const MAP_XI: f32 = 1e-5;
+pub const MAP_XI: Real = 1e-5;
 
 /// What a user may override; `None` keeps the preset's value.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -94,15 +179,15 @@ pub struct Overrides {
     /// Sampler steps (for DAPS: levels x inner steps in all).
     pub steps: Option<usize>,
     /// Sigma of the constant schedule, or the start of the cosine one.
-    pub sigma: Option<f32>,
+    pub sigma: Option<Real>,
     /// The end of the cosine schedule.
-    pub sigma_end: Option<f32>,
+    pub sigma_end: Option<Real>,
     /// Guidance learning rate.
-    pub lr: Option<f32>,
+    pub lr: Option<Real>,
     /// Eikonal weight.
-    pub lambda: Option<f32>,
+    pub lambda: Option<Real>,
     /// Siren surface-area weight.
-    pub mu: Option<f32>,
+    pub mu: Option<Real>,
     /// Denoise GG-Langevin's last latent once with the prior (not in the paper; see
     /// [`GgLangevinConfig::final_denoise`]).
     #[serde(default)]
@@ -116,10 +201,10 @@ fn paper_preset() -> Preset {
     Preset::Paper
 }
 
-fn check(name: &str, v: Option<f32>, positive: bool) -> Result<()> {
+fn check(name: &str, v: Option<Real>, positive: bool) -> Result<()> {
     match v {
         Some(x) if !x.is_finite() || x < 0.0 || (positive && x == 0.0) => {
-            Err(ModelError::Invalid(format!(
+            Err(Error::InvalidArgument(format!(
                 "{name} must be a {} number, got {x}",
                 if positive { "positive" } else { "non-negative" }
             )))
@@ -128,30 +213,32 @@ fn check(name: &str, v: Option<f32>, positive: bool) -> Result<()> {
     }
 }
 
-/// The settings of `kind` for `mode`: the row of `o.preset` with `o` applied. Seed, samples,
-/// resolution and frame take their defaults (0, 1, 256, auto); an incomplete scan is
-/// [`ReconstructConfig::partial`].
-pub fn reconstruct_config(
+/// The settings of `kind` for `mode`, the row of `o.preset` with `o` applied: the sampler and
+/// the geometric loss it is guided by.
+pub fn sampler_config(
     mode: ScanMode,
     kind: SamplerKind,
     o: &Overrides,
-) -> Result<ReconstructConfig> {
+) -> Result<(Sampler, IgrConfig)> {
     if o.steps == Some(0) {
-        return Err(ModelError::Invalid("steps must be at least 1".into()));
+        return Err(Error::InvalidArgument("steps must be at least 1".into()));
     }
     check("sigma", o.sigma, true)?;
     check("sigma end", o.sigma_end, true)?;
     check("lr", o.lr, false)?;
     check("lambda", o.lambda, false)?;
     check("mu", o.mu, false)?;
-    let incomplete = mode == ScanMode::Incomplete;
     let row = o.preset.defaults(mode);
     if o.sigma_end.is_some() && row.sigma_end.is_none() {
-        return Err(ModelError::Invalid(format!(
+        return Err(Error::InvalidArgument(format!(
             "the end of sigma's schedule applies to the cosine schedule only: the {} preset \
              holds sigma constant on {} scans",
             o.preset,
-            if incomplete { "incomplete" } else { "sparse" }
+            if mode == ScanMode::Incomplete {
+                "incomplete"
+            } else {
+                "sparse"
+            }
         )));
     }
     let d = SamplerDefaults {
@@ -185,19 +272,10 @@ pub fn reconstruct_config(
         }),
         SamplerKind::Encoder => Sampler::Encoder,
     };
-    Ok(ReconstructConfig {
-        sampler,
-        igr: IgrConfig {
-            lambda: d.lambda,
-            mu: o.mu.unwrap_or(0.0),
-            ..Default::default()
-        },
-        seed: 0,
-        samples: 1,
-        resolution: 256,
-        encoder_points: None,
-        frame: InputFrame::Auto,
-        partial: incomplete,
-        smooth_iterations: o.smooth,
-    })
+    let igr = IgrConfig {
+        lambda: d.lambda,
+        mu: o.mu.unwrap_or(0.0),
+        ..Default::default()
+    };
+    Ok((sampler, igr))
 }

@@ -4,7 +4,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
-use crate::{ModelError, Result};
+use crate::{BenchError, Result};
 
 /// Lock `m`, also when another worker panicked while holding it: the data behind the bench's
 /// locks (finished results, the first error) is whole between its updates.
@@ -25,7 +25,10 @@ pub(crate) fn catch_panic<T>(what: &str, f: impl FnOnce() -> Result<T>) -> Resul
             .map(|s| s.to_string())
             .or_else(|| payload.downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "no message".into());
-        Err(ModelError::Invalid(format!("{what} panicked: {message}")))
+        Err(BenchError::Panicked {
+            what: what.to_string(),
+            message,
+        })
     })
 }
 

@@ -5,10 +5,11 @@
 use std::path::{Path, PathBuf};
 
 use ggl_core::io::{is_mesh_file, read_mesh, read_point_cloud};
+use ggl_core::synth::{INDEX_FILE, SynthIndex};
 use ggl_core::{PointCloud, TriMesh};
 use serde_json::Value;
 
-use crate::{ModelError, Result};
+use crate::{BenchError, Result};
 
 /// What a reconstruction is compared with.
 #[derive(Clone, Debug)]
@@ -62,15 +63,12 @@ fn category_of_class(class_id: &str) -> String {
     .to_string()
 }
 
-fn invalid(path: &Path, what: impl std::fmt::Display) -> ModelError {
-    ModelError::Invalid(format!("{}: {what}", path.display()))
+fn invalid(path: &Path, what: impl std::fmt::Display) -> BenchError {
+    BenchError::file(path, what)
 }
 
 fn read_json(path: &Path) -> Result<Value> {
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
-        path: path.into(),
-        source: e,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|e| BenchError::io(path, e))?;
     serde_json::from_str(&text).map_err(|e| invalid(path, format!("invalid JSON: {e}")))
 }
 
@@ -90,24 +88,25 @@ fn select(
     out
 }
 
+/// The index of `ggl data synth` at `path`, if there is one (an index.json with a `shapes`
+/// list; other tools' index files, such as `ggl data import-furniture`'s, are not).
+fn synth_index(path: &Path) -> Result<Option<SynthIndex>> {
+    if !path.is_file() || read_json(path)?.get("shapes").is_none() {
+        return Ok(None);
+    }
+    Ok(Some(SynthIndex::read(path)?))
+}
+
 /// Load the shapes under `dir`: the first `per_category` of each category (0: all).
 pub fn load_shapes(dir: &Path, per_category: usize) -> Result<(Layout, Vec<BenchShape>)> {
-    let index = dir.join("index.json");
+    let index = dir.join(INDEX_FILE);
     let datalist = dir.join("datalist.json");
-    if index.is_file() {
-        let v = read_json(&index)?;
-        let shapes = v["shapes"]
-            .as_array()
-            .ok_or_else(|| invalid(&index, "no `shapes` list"))?;
-        let mut entries = Vec::new();
-        for s in shapes {
-            let (Some(id), Some(cat), Some(file)) =
-                (s["id"].as_str(), s["category"].as_str(), s["file"].as_str())
-            else {
-                return Err(invalid(&index, "a shape lacks `id`, `category` or `file`"));
-            };
-            entries.push((id.to_string(), cat.to_string(), dir.join(file)));
-        }
+    if let Some(synth) = synth_index(&index)? {
+        let entries = synth
+            .shapes
+            .into_iter()
+            .map(|s| (s.id, s.category.to_string(), dir.join(s.file)))
+            .collect();
         let shapes = select(entries, per_category)
             .into_iter()
             .map(|(id, category, file)| {
@@ -189,10 +188,7 @@ pub fn load_shapes(dir: &Path, per_category: usize) -> Result<(Layout, Vec<Bench
 fn mesh_entries(dir: &Path) -> Result<Vec<(String, String, PathBuf)>> {
     let list = |d: &Path| -> Result<Vec<PathBuf>> {
         let mut paths: Vec<PathBuf> = std::fs::read_dir(d)
-            .map_err(|e| ModelError::Io {
-                path: d.into(),
-                source: e,
-            })?
+            .map_err(|e| BenchError::io(d, e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .collect();
         paths.sort();

@@ -6,9 +6,10 @@ use ggl_core::render::{Drawable, Image, Panel, RenderConfig, render_panels};
 use serde::Serialize;
 
 use crate::Result;
-use crate::bench::{
-    BenchConfig, BenchShape, CaseResult, GroundTruth, RunLayout, case_mesh, input_cloud,
-};
+use crate::case::input_cloud;
+use crate::config::{BenchConfig, CaseResult};
+use crate::dataset::{BenchShape, GroundTruth};
+use crate::layout::{RunLayout, case_mesh};
 
 /// The paper's column order; categories it does not name follow in name order.
 const ORDER: [&str; 4] = ["car", "airplane", "table", "chair"];

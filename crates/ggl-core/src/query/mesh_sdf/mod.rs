@@ -1,4 +1,4 @@
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 
 use rayon::prelude::*;
 
@@ -7,8 +7,14 @@ use crate::error::Result;
 use crate::math::{Point3, Real, Vector3};
 use crate::partitioning::{Bvh, TRAVERSAL_STACK};
 use crate::query::point_triangle::{TriangleFeature, closest_point_on_triangle};
-use crate::query::ray_triangle::{ray_triangle, triangle_solid_angle, triangle_solid_angle_f64};
-use crate::shape::{TriMesh, position_key};
+use crate::query::ray_triangle::ray_triangle;
+use crate::shape::TriMesh;
+
+mod topology;
+mod winding;
+
+use topology::{distinct_triangles, is_one_oriented_surface};
+use winding::{Dipole, build_dipoles};
 
 /// How [`MeshSdf`] decides inside from outside.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -52,19 +58,6 @@ pub struct RayHit {
     /// The unit normal of that triangle (counter-clockwise side).
     pub normal: Vector3,
 }
-
-/// Far-field summary of a BVH node for winding numbers: its area vector, centre and radius.
-#[derive(Clone, Copy, Debug)]
-struct Dipole {
-    area_vector: Vector3,
-    area: Real,
-    center: Point3,
-    radius: Real,
-}
-
-/// Accuracy of the far-field approximation: a node is summarised when the query point is
-/// farther than `BETA` times its radius from its centre.
-const BETA: Real = 2.0;
 
 /// Signed distance, closest points, winding numbers and ray casts against a triangle mesh,
 /// accelerated by a BVH. Negative inside, positive outside.
@@ -260,53 +253,6 @@ impl MeshSdf {
         self.closest_local(p).0.sqrt()
     }
 
-    /// The generalised winding number at `p`: about 1 inside, 0 outside (2 where two closed
-    /// parts overlap, -1 inside an inverted part). Far-away triangles are summed by first-order
-    /// dipoles, which puts the value up to about 0.05 off
-    /// [`MeshSdf::exact_winding_number`]; near ones exactly.
-    pub fn winding_number(&self, p: &Point3) -> Real {
-        let nodes = &self.bvh.nodes;
-        let mut sum = 0.0;
-        let mut stack = [0u32; TRAVERSAL_STACK];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let n = stack[top] as usize;
-            let dip = &self.dipoles[n];
-            let d = dip.center - p;
-            let r = d.norm();
-            if r > BETA * dip.radius {
-                sum += dip.area_vector.dot(&d) / (r * r * r);
-                continue;
-            }
-            let node = &nodes[n];
-            if node.is_leaf() {
-                let s = node.start as usize;
-                for t in s..s + node.count as usize {
-                    sum += triangle_solid_angle(p, &self.tris[t]);
-                }
-            } else {
-                stack[top] = node.start;
-                stack[top + 1] = node.start + 1;
-                top += 2;
-            }
-        }
-        sum / (4.0 * std::f32::consts::PI)
-    }
-
-    /// The generalised winding number at `p` summed exactly over every triangle in double
-    /// precision: the reference that [`MeshSdf::winding_number`] approximates. Linear in the
-    /// number of triangles; meant for checks.
-    pub fn exact_winding_number(&self, p: &Point3) -> f64 {
-        let p = p.cast::<f64>();
-        let sum: f64 = self
-            .tris
-            .iter()
-            .map(|t| triangle_solid_angle_f64(&p, &t.map(|v| v.cast::<f64>())))
-            .sum();
-        sum / (4.0 * std::f64::consts::PI)
-    }
-
     /// Whether `p` is inside the mesh, by the sign rule in effect.
     pub fn contains(&self, p: &Point3) -> bool {
         self.signed_distance(p) < 0.0
@@ -406,97 +352,4 @@ impl MeshSdf {
             normal: self.face_normals[i],
         })
     }
-}
-
-/// Indices of the triangles of `mesh` that do not repeat an earlier one: same three corner
-/// positions in the same cyclic order.
-fn distinct_triangles(mesh: &TriMesh) -> Vec<u32> {
-    let bits = |v: u32| position_key(&mesh.vertices[v as usize]);
-    let mut seen = HashSet::with_capacity(mesh.triangles.len());
-    (0..mesh.triangles.len() as u32)
-        .filter(|&t| {
-            let c = mesh.triangles[t as usize].map(bits);
-            // Rotate so the smallest corner comes first: the key keeps the orientation.
-            let first = (0..3).min_by_key(|&k| c[k]).unwrap_or(0);
-            seen.insert([c[first], c[(first + 1) % 3], c[(first + 2) % 3]])
-        })
-        .collect()
-}
-
-/// Whether a closed mesh is consistently oriented, connected and encloses positive volume.
-fn is_one_oriented_surface(mesh: &TriMesh) -> bool {
-    // Each directed edge appears once: the two triangles of an edge run along it in opposite
-    // directions.
-    let mut directed: HashSet<(u32, u32)> = HashSet::with_capacity(mesh.triangles.len() * 3);
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            if !directed.insert((t[k], t[(k + 1) % 3])) {
-                return false;
-            }
-        }
-    }
-    let volume: f64 = (0..mesh.triangles.len())
-        .map(|t| {
-            let [a, b, c] = mesh.triangle(t).map(|v| v.coords.cast::<f64>());
-            a.dot(&b.cross(&c))
-        })
-        .sum();
-    volume > 0.0 && mesh.connected_components() == 1
-}
-
-fn build_dipoles(bvh: &Bvh, tris: &[[Point3; 3]]) -> Vec<Dipole> {
-    let mut dip = vec![
-        Dipole {
-            area_vector: Vector3::zeros(),
-            area: 0.0,
-            center: Point3::origin(),
-            radius: 0.0,
-        };
-        bvh.nodes.len()
-    ];
-    // Children always come after their parent, so a reverse sweep is bottom-up.
-    for n in (0..bvh.nodes.len()).rev() {
-        let node = &bvh.nodes[n];
-        if node.is_leaf() {
-            let range = node.start as usize..(node.start + node.count) as usize;
-            let mut area_vector = Vector3::zeros();
-            let mut weighted = Vector3::zeros();
-            let mut area_sum = 0.0;
-            for t in range.clone() {
-                let [a, b, c] = &tris[t];
-                let cross = (b - a).cross(&(c - a)) * 0.5;
-                let area = cross.norm();
-                area_vector += cross;
-                weighted += (a.coords + b.coords + c.coords) / 3.0 * area;
-                area_sum += area;
-            }
-            let center = if area_sum > 0.0 {
-                Point3::from(weighted / area_sum)
-            } else {
-                node.aabb.center()
-            };
-            let radius = range
-                .flat_map(|t| tris[t].iter().map(move |v| (v - center).norm()))
-                .fold(0.0, Real::max);
-            dip[n] = Dipole {
-                area_vector,
-                area: area_sum,
-                center,
-                radius,
-            };
-        } else {
-            let (l, r) = (dip[node.start as usize], dip[node.start as usize + 1]);
-            let (wl, wr) = (l.area.max(1e-30), r.area.max(1e-30));
-            let center = Point3::from((l.center.coords * wl + r.center.coords * wr) / (wl + wr));
-            let radius =
-                ((l.center - center).norm() + l.radius).max((r.center - center).norm() + r.radius);
-            dip[n] = Dipole {
-                area_vector: l.area_vector + r.area_vector,
-                area: l.area + r.area,
-                center,
-                radius,
-            };
-        }
-    }
-    dip
 }

@@ -1,0 +1,131 @@
+//! `ggl reconstruct` with the methods that need no learned model (screened Poisson, IGR and
+//! DiffCD fits), and the preset table in the help of the commands that sample.
+
+use ggl_core::PointCloud;
+use ggl_core::io::{read_mesh, write_point_cloud};
+use ggl_core::math::Point3;
+
+use crate::{assert_clean_failure, ggl, repo_file, run, torus_scan};
+
+/// `--sampler poisson` needs no model: a scan of the torus asset gives a closed torus-sized
+/// mesh; a cloud that lies in one plane is refused with the file's name and no output.
+#[test]
+fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
+    let dir = tempfile::tempdir().unwrap();
+    let scan = torus_scan(dir.path());
+    let mesh = dir.path().join("mesh.ply");
+    let report = dir.path().join("report.json");
+    let (out, stdout, stderr) = run(ggl()
+        .args([
+            "reconstruct",
+            "--sampler",
+            "poisson",
+            "--poisson-depth",
+            "6",
+            "--input",
+        ])
+        .arg(&scan)
+        .arg("--output")
+        .arg(&mesh)
+        .arg("--json")
+        .arg(&report));
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("screened Poisson"), "{stdout}");
+    let m = read_mesh(&mesh).unwrap();
+    assert!(m.welded().edge_report().is_closed());
+    let truth = read_mesh(&repo_file("assets/meshes/torus.ply")).unwrap();
+    let size = |m: &ggl_core::TriMesh| {
+        let xs: Vec<f32> = m.vertices.iter().map(|v| v.x).collect();
+        xs.iter().copied().fold(f32::MIN, f32::max) - xs.iter().copied().fold(f32::MAX, f32::min)
+    };
+    assert!(
+        (size(&m) / size(&truth) - 1.0).abs() < 0.1,
+        "{} vs {}",
+        size(&m),
+        size(&truth)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(r["report"]["estimated_normals"], true);
+
+    let flat = dir.path().join("flat.xyz");
+    let pts: Vec<Point3> = (0..400)
+        .map(|i| Point3::new((i % 20) as f32 * 0.05, (i / 20) as f32 * 0.05, 0.0))
+        .collect();
+    write_point_cloud(&flat, &PointCloud::new(pts, None).unwrap()).unwrap();
+    let bad = dir.path().join("bad.ply");
+    let refuse_flat = |sampler: &str| {
+        let (out, _, stderr) = run(ggl()
+            .args(["reconstruct", "--sampler", sampler, "--input"])
+            .arg(&flat)
+            .arg("--output")
+            .arg(&bad));
+        assert_clean_failure(&out, &stderr, "flat.xyz");
+        assert!(stderr.contains("plane"), "{sampler}: {stderr}");
+        assert!(!bad.exists());
+    };
+    refuse_flat("poisson");
+
+    // IGR, a network fitted to the scan alone, and DiffCD, the same fit with the
+    // surface-to-scan term (a few steps of a small one here: the file and its report, not
+    // the fit's quality, which BENCHMARKS.md measures).
+    let igr = dir.path().join("igr.ply");
+    let fit = |sampler: &str, extra: &[&str]| -> (String, serde_json::Value) {
+        let (out, stdout, stderr) = run(ggl()
+            .args(["reconstruct", "--sampler", sampler, "--steps", "20"])
+            .args([
+                "--igr-layers",
+                "2",
+                "--igr-width",
+                "32",
+                "--igr-points",
+                "256",
+            ])
+            .args(["--resolution", "32"])
+            .args(extra)
+            .arg("--input")
+            .arg(&scan)
+            .arg("--output")
+            .arg(&igr)
+            .arg("--json")
+            .arg(&report));
+        assert!(out.status.success(), "{sampler}: {stderr}");
+        assert!(!read_mesh(&igr).unwrap().triangles.is_empty());
+        let r = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        (stdout, r)
+    };
+    let (stdout, r) = fit("igr", &[]);
+    assert!(stdout.contains("IGR fit"), "{stdout}");
+    assert_eq!(r["settings"]["steps"], 20);
+    assert_eq!(r["settings"]["net"]["width"], 32);
+    assert_eq!(r["settings"]["surface_to_scan"], 0.0);
+    refuse_flat("igr");
+    let (stdout, r) = fit("diffcd", &["--diffcd-weight", "0.5"]);
+    assert!(stdout.contains("DiffCD fit"), "{stdout}");
+    assert_eq!(r["settings"]["surface_to_scan"], 0.5);
+    let traced = r["report"]["surface_to_scan"].as_array().unwrap();
+    assert!(!traced.is_empty() && traced.iter().all(|d| d.as_f64().unwrap() >= 0.0));
+    refuse_flat("diffcd");
+}
+
+#[test]
+fn help_lists_the_preset_table_of_each_command() {
+    use ggl_core::sampler::Preset;
+    use ggl_core::scan::ScanMode;
+    for command in ["reconstruct", "demo", "bench"] {
+        let (out, stdout, stderr) = run(ggl().args([command, "--help"]));
+        assert!(out.status.success(), "{stderr}");
+        let help = stdout.split_whitespace().collect::<Vec<_>>().join(" ");
+        for preset in Preset::ALL {
+            for mode in [ScanMode::Sparse, ScanMode::Incomplete] {
+                let d = preset.defaults(mode);
+                let row = format!("{} steps, sigma {}", d.steps, d.sigma);
+                assert!(
+                    help.contains(&row),
+                    "{command} --help lacks `{row}`: {help}"
+                );
+                let lambda = format!("lr {}, lambda {}", d.lr, d.lambda);
+                assert!(help.contains(&lambda), "{command} --help lacks `{lambda}`");
+            }
+        }
+    }
+}
