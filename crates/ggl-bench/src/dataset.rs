@@ -91,10 +91,16 @@ fn select(
 /// The index of `ggl data synth` at `path`, if there is one (an index.json with a `shapes`
 /// list; other tools' index files, such as `ggl data import-furniture`'s, are not).
 fn synth_index(path: &Path) -> Result<Option<SynthIndex>> {
-    if !path.is_file() || read_json(path)?.get("shapes").is_none() {
+    if !path.is_file() {
         return Ok(None);
     }
-    Ok(Some(SynthIndex::read(path)?))
+    let v = read_json(path)?;
+    if v.get("shapes").is_none() {
+        return Ok(None);
+    }
+    serde_json::from_value(v)
+        .map(Some)
+        .map_err(|e| invalid(path, format!("not an index of `ggl data synth`: {e}")))
 }
 
 /// Load the shapes under `dir`: the first `per_category` of each category (0: all).

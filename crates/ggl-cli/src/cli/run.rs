@@ -6,28 +6,20 @@ use std::path::PathBuf;
 use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use ggl_bench::BenchInput;
-use ggl_core::sampler::{Method, SamplerKind};
+use ggl_core::sampler::Method;
 use ggl_core::scan::ScanMode;
 use ggl_core::synth::Category;
 
 use crate::cli::shared::{ExtrasArgs, FrameArg, MeshArgs, ModelArgs, SamplerArgs};
 
-/// The methods of `ggl reconstruct --sampler`: every method but the benchmark's sphere.
-pub const RECONSTRUCT_METHODS: [Method; 8] = [
-    Method::Sampler(SamplerKind::GgLangevin),
-    Method::Sampler(SamplerKind::Map),
-    Method::Sampler(SamplerKind::Dps),
-    Method::Sampler(SamplerKind::Daps),
-    Method::Sampler(SamplerKind::Encoder),
-    Method::Poisson,
-    Method::Igr,
-    Method::DiffCd,
-];
-
-/// A parser of one of `methods` by name.
-fn method_parser(methods: &[Method]) -> impl TypedValueParser<Value = Method> {
-    PossibleValuesParser::new(Method::names(methods))
-        .map(|s| s.parse::<Method>().expect("a listed name"))
+/// A parser of a method by name: any of [`Method::ALL`] that `keep` keeps.
+fn method_parser(keep: fn(&Method) -> bool) -> impl TypedValueParser<Value = Method> {
+    let names: Vec<&str> = Method::ALL
+        .iter()
+        .filter(|m| keep(m))
+        .map(|m| m.name())
+        .collect();
+    PossibleValuesParser::new(names).map(|s| s.parse::<Method>().expect("a listed name"))
 }
 
 #[derive(Debug, Args)]
@@ -51,7 +43,7 @@ pub struct ReconstructArgs {
     /// signed distance fitted to the points alone (IGR; --steps, --lr and --lambda apply, and
     /// the --igr-* options), or diffcd, the same fit with DiffCD's symmetric Chamfer loss
     /// (IGR's terms and the distance from the zero set to the points; --diffcd-weight).
-    #[arg(long, default_value = "gg-langevin", value_parser = method_parser(&RECONSTRUCT_METHODS))]
+    #[arg(long, default_value = "gg-langevin", value_parser = method_parser(|m| *m != Method::Sphere))]
     pub sampler: Method,
     #[command(flatten)]
     pub fit: FitArgs,
@@ -174,7 +166,7 @@ pub struct BenchArgs {
     /// Comma-separated: gg-langevin, map, dps, daps, encoder; poisson (screened Poisson with
     /// normals from the points), igr and diffcd (a network fitted to the scan alone, with
     /// IGR's or DiffCD's loss), which need no model; sphere (a trivial reference).
-    #[arg(long, value_delimiter = ',', default_value = "encoder,map,dps,daps,gg-langevin", value_parser = method_parser(&Method::ALL))]
+    #[arg(long, value_delimiter = ',', default_value = "encoder,map,dps,daps,gg-langevin", value_parser = method_parser(|_| true))]
     pub samplers: Vec<Method>,
     /// Shapes per category (the first in id order; 0: all).
     #[arg(long, default_value_t = 5)]
