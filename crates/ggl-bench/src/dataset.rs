@@ -98,9 +98,7 @@ fn synth_index(path: &Path) -> Result<Option<SynthIndex>> {
     if v.get("shapes").is_none() {
         return Ok(None);
     }
-    serde_json::from_value(v)
-        .map(Some)
-        .map_err(|e| invalid(path, format!("not an index of `ggl data synth`: {e}")))
+    Ok(Some(SynthIndex::from_value(path, v)?))
 }
 
 /// Load the shapes under `dir`: the first `per_category` of each category (0: all).

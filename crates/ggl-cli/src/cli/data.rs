@@ -192,12 +192,7 @@ fn categories(s: &str) -> Result<Categories, String> {
     if s == "all" {
         return Ok(Categories(Category::ALL.to_vec()));
     }
-    <Category as clap::ValueEnum>::from_str(s, false)
+    s.parse::<Category>()
         .map(|c| Categories(vec![c]))
-        .map_err(|_| {
-            format!(
-                "unknown category '{s}' (expected {} or all)",
-                Category::ALL.map(|c| c.name()).join(", ")
-            )
-        })
+        .map_err(|e| format!("{e}, or all"))
 }

@@ -76,6 +76,11 @@ impl SynthIndex {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let value: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| Error::format(path, format!("not valid JSON: {e}")))?;
+        Self::from_value(path, value)
+    }
+
+    /// The index in `value`, the JSON already read from `path` (named in the error).
+    pub fn from_value(path: &Path, value: serde_json::Value) -> Result<Self> {
         serde_json::from_value(value)
             .map_err(|e| Error::format(path, format!("not an index of `ggl data synth`: {e}")))
     }
