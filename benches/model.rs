@@ -4,11 +4,10 @@
 
 use burn::module::Module;
 use burn::optim::{AdamWConfig, GradientsParams};
-use mimalloc::MiMalloc;
 
-// As in the ggl binary: an allocator that keeps freed pages instead of faulting them in anew.
-#[global_allocator]
-static GLOBAL: MiMalloc = MiMalloc;
+// The ggl binary's allocator and its settings: mimalloc, keeping freed pages.
+#[path = "../crates/ggl-cli/src/alloc.rs"]
+mod alloc;
 use burn::tensor::{Device, Tensor, TensorData};
 use criterion::{Criterion, criterion_group, criterion_main};
 use ggl_core::math::Point3;
@@ -37,6 +36,7 @@ fn t3(v: Vec<f32>, shape: [usize; 3], d: &Device) -> Tensor<3> {
 }
 
 fn bench(c: &mut Criterion) {
+    alloc::keep_freed_pages();
     let ad = Device::flex().autodiff();
     let vc = VaeConfig::default();
     let dc = DenoiserConfig::default();
@@ -158,6 +158,7 @@ fn bench(c: &mut Criterion) {
 /// the paper's sparse settings, and meshing the encoder's latent (decoder tokens once,
 /// hierarchical marching cubes) at 128^3 and 256^3.
 fn bench_embedded(c: &mut Criterion) {
+    alloc::keep_freed_pages();
     let ad = Device::flex().autodiff();
     let model = default_model(&ad).expect("embedded model");
     let key = ShapeKey {

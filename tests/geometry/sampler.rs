@@ -150,3 +150,73 @@ fn reverse_diffusion_from_noise_samples_the_prior() {
         assert!(total_variation(&z, unimodal) > 0.1);
     }
 }
+
+/// A sphere of radius `z[0]`, its IGR loss in closed form: `f(x) = |x| - r`, so the surface
+/// term is the mean `||x| - r|`, with gradient the mean of `-sign(|x| - r)`.
+struct Sphere;
+
+impl ggl_core::sampler::LatentSdf for Sphere {
+    fn latent_len(&self) -> usize {
+        1
+    }
+
+    fn igr_loss(
+        &self,
+        z: &[Real],
+        surface: &[ggl_core::math::Point3],
+        eikonal: &[ggl_core::math::Point3],
+        _uniform: &[ggl_core::math::Point3],
+        _w: &ggl_core::sampler::LossWeights,
+    ) -> ggl_core::sampler::LossAndGradient {
+        let n = surface.len() as Real;
+        let d: Vec<Real> = surface.iter().map(|p| p.coords.norm() - z[0]).collect();
+        let loss = d.iter().map(|v| v.abs()).sum::<Real>() / n;
+        // The points reach the loss: their count and mean, so that a change in what was
+        // drawn changes it.
+        let mean_eik = eikonal.iter().map(|p| p.x).sum::<Real>() / eikonal.len() as Real;
+        ggl_core::sampler::LossAndGradient {
+            loss: loss + mean_eik,
+            surface: loss,
+            eikonal: mean_eik,
+            gradient: vec![-d.iter().map(|v| v.signum()).sum::<Real>() / n],
+        }
+    }
+}
+
+/// The IGR guidance's loss drawn first and the prior's part at the same time give what the
+/// one after the other gives: the same loss, and the same numbers drawn after it.
+#[test]
+fn guidance_alongside_the_prior_draws_as_one_after_the_other() {
+    use ggl_core::sampler::{Guidance, IgrConfig, IgrGuidance};
+    use rand_distr::{Distribution, StandardNormal};
+
+    let scan: Vec<ggl_core::math::Point3> = (0..300)
+        .map(|i| {
+            let t = i as Real * 0.37;
+            ggl_core::math::Point3::new(t.cos() * 0.5, t.sin() * 0.5, (t * 0.3).sin() * 0.1)
+        })
+        .collect();
+    let guidance = IgrGuidance {
+        model: &Sphere,
+        scan: &scan,
+        config: IgrConfig {
+            scan_points: 64,
+            uniform_points: 16,
+            ..Default::default()
+        },
+    };
+    let draws = |rng: &mut ggl_core::rng::GglRng| -> Vec<Real> {
+        (0..8).map(|_| StandardNormal.sample(rng)).collect()
+    };
+    let z = [0.4];
+    let mut rng = seeded(11);
+    let l = guidance.evaluate(&z, &mut rng);
+    let after = draws(&mut rng);
+    let mut rng2 = seeded(11);
+    let mut after2 = Vec::new();
+    let l2 = guidance.evaluate_alongside(&z, &mut rng2, &mut |r| after2 = draws(r));
+    assert_eq!(l, l2);
+    assert_eq!(after, after2);
+    assert_eq!(draws(&mut rng), draws(&mut rng2));
+    assert!(l.gradient[0] < 0.0, "the points are outside radius 0.4");
+}

@@ -209,6 +209,17 @@ fn eikonal_gradient_check_at(config: &VaeConfig, amplify: f32) {
 /// differences of the loss.
 #[test]
 fn igr_loss_in_parts_matches_one_graph_and_finite_differences() {
+    igr_loss_in_parts_check(&tiny());
+}
+
+/// The same for the grid model, whose parts compute the feature grid only at the cells
+/// their points read.
+#[test]
+fn grid_igr_loss_in_parts_matches_one_graph_and_finite_differences() {
+    igr_loss_in_parts_check(&tiny_grid());
+}
+
+fn igr_loss_in_parts_check(config: &VaeConfig) {
     use ggl_core::math::Point3;
     use ggl_core::sampler::{LatentSdf, LossWeights};
     use ggl_model::denoiser::{Denoiser, DenoiserConfig};
@@ -226,8 +237,8 @@ fn igr_loss_in_parts_matches_one_graph_and_finite_differences() {
         ..Default::default()
     };
     let model = LatentModel::new(
-        tiny(),
-        vae(&tiny(), &ad),
+        config.clone(),
+        vae(config, &ad),
         dc.clone(),
         Denoiser::new(&dc, &ad),
         ad.clone(),
@@ -359,4 +370,73 @@ fn igr_loss_in_parts_matches_one_graph_and_finite_differences() {
     );
     let f0 = direct.into_data().try_to_vec::<f32>().unwrap()[0].abs();
     assert!((one.surface - f0).abs() <= 1e-5, "{} vs {f0}", one.surface);
+}
+
+/// The feature grid computed at only the cells the queries read gives the distances, spatial
+/// gradients and latent gradients of the full grid, for a batch of two latents and queries
+/// in one corner of the box and on its faces.
+#[test]
+fn grid_at_the_queries_cells_matches_the_full_grid() {
+    use ggl_model::vae::DecoderTokens;
+
+    let ad = Device::flex().autodiff();
+    let mut config = tiny_grid();
+    config.grid.cells = 4;
+    config.tokens = 64;
+    let model = vae(&config, &ad);
+    let z: Vec<f32> = (0..2 * 64 * 4).map(|i| ((i as f32) * 0.37).sin()).collect();
+    let q: Vec<f32> = (0..2 * 30)
+        .flat_map(|i| {
+            let t = i as f32;
+            let p = [
+                0.2 + 0.35 * (1.0 + (t * 0.71).cos()),
+                0.6 + 0.3 * (t * 1.3).sin(),
+                0.5,
+            ];
+            // Every fifth point on a face of the box.
+            if i % 5 == 0 { [p[0], -1.0, 1.0] } else { p }
+        })
+        .collect();
+    let run = |sparse: bool| {
+        let x = tensor3(z.clone(), [2, 64, 4], &ad).require_grad();
+        let queries = tensor3(q.clone(), [2, 30, 3], &ad);
+        let tokens = if sparse {
+            model.decode_tokens_at(x.clone(), &[&queries])
+        } else {
+            model.decode_tokens(x.clone())
+        };
+        let DecoderTokens::Grid(grid) = &tokens else {
+            panic!("a grid model")
+        };
+        let cells = grid.cells_computed();
+        let f = model.sdf(&tokens, queries.clone());
+        let (_, g) = model.sdf_with_gradient(&tokens, queries);
+        let loss = f.clone().abs().sum() + g.clone().powi_scalar(2).sum();
+        let gz = x.grad(&loss.backward()).unwrap();
+        let flat = |t: Tensor<3>| t.into_data().try_to_vec::<f32>().unwrap();
+        (cells, vals(f), flat(g), flat(gz))
+    };
+    let (full_cells, f, g, gz) = run(false);
+    let (cells, fs, gs, gzs) = run(true);
+    assert_eq!(full_cells, 2 * 8 * 8 * 8);
+    assert!(
+        cells < full_cells / 2,
+        "{cells} of {full_cells} cells computed"
+    );
+    for (what, a, b) in [
+        ("sdf", &f, &fs),
+        ("spatial gradient", &g, &gs),
+        ("dL/dz", &gz, &gzs),
+    ] {
+        let scale = a.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        assert!(scale > 1e-4, "{what} is trivially small");
+        let worst = a
+            .iter()
+            .zip(b)
+            .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+        assert!(
+            worst <= 1e-5 * scale,
+            "{what}: sparse grid differs by {worst} (scale {scale})"
+        );
+    }
 }

@@ -1,5 +1,6 @@
 //! The `ggl` command-line tool: a thin layer over `ggl-core` and `ggl-model`.
 
+mod alloc;
 mod cli;
 mod commands;
 mod progress;
@@ -8,12 +9,8 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-// Tensor code allocates and frees large buffers every step; mimalloc keeps the pages instead of
-// returning them to the system and faulting them in again (about 30% of a decoder step).
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 fn main() -> ExitCode {
+    alloc::keep_freed_pages();
     let cli = cli::Cli::parse();
     match commands::run(cli) {
         Ok(code) => code,

@@ -170,14 +170,19 @@ impl LatentModel {
         w: &LossWeights,
     ) -> LossAndGradient {
         let x = self.latent(u).require_grad();
-        let tokens = self.vae.decode_tokens(x.clone().mul_scalar(self.scale()));
+        let sets = [part.surface, part.eikonal, part.uniform].map(|p| points3(p, &self.device));
+        let tokens = self.vae.decode_tokens_at(
+            x.clone().mul_scalar(self.scale()),
+            &sets.iter().collect::<Vec<_>>(),
+        );
+        let [surface, eikonal, uniform] = sets;
         let zero = || Tensor::<1>::zeros([1], &self.device);
         // Eq. 6, the surface term: mean |f(x_i)| over the scan points.
         let surf = if part.surface.is_empty() {
             zero()
         } else {
             self.vae
-                .sdf(&tokens, points3(part.surface, &self.device))
+                .sdf(&tokens, surface)
                 .abs()
                 .sum()
                 .div_scalar(totals[0].max(1) as Real)
@@ -186,9 +191,7 @@ impl LatentModel {
         let eik = if part.eikonal.is_empty() {
             zero()
         } else {
-            let (_, g) = self
-                .vae
-                .sdf_with_gradient(&tokens, points3(part.eikonal, &self.device));
+            let (_, g) = self.vae.sdf_with_gradient(&tokens, eikonal);
             g.powi_scalar(2)
                 .sum_dim(2)
                 .add_scalar(1e-12)
@@ -202,7 +205,7 @@ impl LatentModel {
         let mut loss = surf.clone() + eik.clone().mul_scalar(w.lambda);
         if w.mu > 0.0 && !part.uniform.is_empty() {
             // Siren's area term: mu |Omega| alpha / 2 E exp(-alpha |f|).
-            let f = self.vae.sdf(&tokens, points3(part.uniform, &self.device));
+            let f = self.vae.sdf(&tokens, uniform);
             let area = f
                 .abs()
                 .mul_scalar(-w.alpha)

@@ -76,20 +76,25 @@ pub fn gg_langevin(
     let mut adam = Adam::new(z.len());
     let mut progress = Progress::new(config.steps, on_step);
     for k in 0..config.steps {
-        // Algorithm 1, geometric guidance: g_t = grad_z L(z_t, P), the loss of Eqs. 5-6 at
-        // the latent before noise (no-denoising).
-        let l = guidance.evaluate(&z, rng);
         let sigma = config.schedule.sigma(k);
-        // Eq. 4, add noise: z~_t = z_t + sigma_t n, n ~ N(0, I).
-        let noisy: Vec<Real> = z
-            .iter()
-            .map(|&v| {
-                v + sigma * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, rng)
-            })
-            .collect();
-        // Eq. 4, half-denoising: z^_t = z~_t + sigma_t^2 / 2 s_sigma(z~_t)
-        // = z~_t - sigma_t / 2 eps_hat(z~_t, sigma_t).
-        let eps = prior.eps_hat(&noisy, sigma);
+        let mut denoised = None;
+        // Algorithm 1, geometric guidance: g_t = grad_z L(z_t, P), the loss of Eqs. 5-6 at
+        // the latent before noise (no-denoising), and at the same time the prior's part,
+        // which needs only z_t and noise drawn after the guidance's points.
+        let l = guidance.evaluate_alongside(&z, rng, &mut |rng| {
+            // Eq. 4, add noise: z~_t = z_t + sigma_t n, n ~ N(0, I).
+            let noisy: Vec<Real> = z
+                .iter()
+                .map(|&v| {
+                    v + sigma * <StandardNormal as Distribution<Real>>::sample(&StandardNormal, rng)
+                })
+                .collect();
+            // Eq. 4, half-denoising: z^_t = z~_t + sigma_t^2 / 2 s_sigma(z~_t)
+            // = z~_t - sigma_t / 2 eps_hat(z~_t, sigma_t).
+            let eps = prior.eps_hat(&noisy, sigma);
+            denoised = Some((noisy, eps));
+        });
+        let (noisy, eps) = denoised.expect("the guidance ran the prior's part");
         let mut half: Vec<Real> = noisy
             .iter()
             .zip(&eps)

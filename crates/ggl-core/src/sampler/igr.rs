@@ -78,15 +78,24 @@ pub fn igr_loss_value(
     (loss, surface, eikonal)
 }
 
+/// The points of one step: scan points, the eikonal term's points, the Siren term's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IgrPoints {
+    /// Scan points, for the surface term.
+    pub surface: Vec<Point3>,
+    /// Uniform points of the box, then the scan points jittered, for the eikonal term.
+    pub eikonal: Vec<Point3>,
+    /// The uniform points again, for the Siren term (empty when it is off).
+    pub uniform: Vec<Point3>,
+}
+
 /// Draw the points of one step (the paper's IGR sampling: scan points, uniform points in the
-/// box and jittered scan points) and evaluate the loss at them.
-pub fn igr_step<R: Rng + ?Sized>(
-    model: &dyn LatentSdf,
-    z: &[Real],
+/// box and jittered scan points).
+pub fn draw_igr_points<R: Rng + ?Sized>(
     scan: &[Point3],
     cfg: &IgrConfig,
     rng: &mut R,
-) -> LossAndGradient {
+) -> IgrPoints {
     let n = cfg.scan_points.min(scan.len()).max(1);
     let idx: Vec<usize> = if scan.len() >= cfg.scan_points {
         sample_indices(rng, scan.len(), n).into_vec()
@@ -106,12 +115,30 @@ pub fn igr_step<R: Rng + ?Sized>(
             )
         })
         .collect();
-    let uniform = eikonal.clone();
+    let uniform = if cfg.mu > 0.0 {
+        eikonal.clone()
+    } else {
+        Vec::new()
+    };
     eikonal.extend(
         surface
             .iter()
             .map(|p| p + Vector3::new(jitter.sample(rng), jitter.sample(rng), jitter.sample(rng))),
     );
+    IgrPoints {
+        surface,
+        eikonal,
+        uniform,
+    }
+}
+
+/// The loss of Eqs. 5-6 at drawn points, with its gradient in `z`.
+pub fn igr_loss_at(
+    model: &dyn LatentSdf,
+    z: &[Real],
+    points: &IgrPoints,
+    cfg: &IgrConfig,
+) -> LossAndGradient {
     let weights = LossWeights {
         lambda: cfg.lambda,
         mu: cfg.mu,
@@ -119,11 +146,22 @@ pub fn igr_step<R: Rng + ?Sized>(
     };
     model.igr_loss(
         z,
-        &surface,
-        &eikonal,
-        if cfg.mu > 0.0 { &uniform } else { &[] },
+        &points.surface,
+        &points.eikonal,
+        &points.uniform,
         &weights,
     )
+}
+
+/// Draw the points of one step ([`draw_igr_points`]) and evaluate the loss at them.
+pub fn igr_step<R: Rng + ?Sized>(
+    model: &dyn LatentSdf,
+    z: &[Real],
+    scan: &[Point3],
+    cfg: &IgrConfig,
+    rng: &mut R,
+) -> LossAndGradient {
+    igr_loss_at(model, z, &draw_igr_points(scan, cfg, rng), cfg)
 }
 
 /// IGR guidance from a scan (unit-sphere frame) through a decoder.
@@ -139,5 +177,20 @@ pub struct IgrGuidance<'a> {
 impl Guidance for IgrGuidance<'_> {
     fn evaluate(&self, z: &[Real], rng: &mut GglRng) -> LossAndGradient {
         igr_step(self.model, z, self.scan, &self.config, rng)
+    }
+
+    /// The points drawn first, then the loss and `alongside` at the same time.
+    fn evaluate_alongside(
+        &self,
+        z: &[Real],
+        rng: &mut GglRng,
+        alongside: &mut (dyn FnMut(&mut GglRng) + Send),
+    ) -> LossAndGradient {
+        let points = draw_igr_points(self.scan, &self.config, rng);
+        let (l, ()) = rayon::join(
+            || igr_loss_at(self.model, z, &points, &self.config),
+            || alongside(rng),
+        );
+        l
     }
 }

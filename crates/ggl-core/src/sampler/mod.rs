@@ -17,7 +17,9 @@ pub use adam::Adam;
 pub use baselines::{DapsConfig, DpsConfig, MapConfig, daps, dps, map};
 pub use choice::{MAP_XI, Method, Overrides, Sampler, SamplerKind, sampler_config};
 pub use gg_langevin::{GgLangevinConfig, GuidanceStep, gg_langevin};
-pub use igr::{IgrConfig, IgrGuidance, igr_loss_value, igr_step};
+pub use igr::{
+    IgrConfig, IgrGuidance, IgrPoints, draw_igr_points, igr_loss_at, igr_loss_value, igr_step,
+};
 pub use model::{Guidance, LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
 pub use preset::{Preset, SamplerDefaults};
 pub use schedule::{SigmaSchedule, karras};

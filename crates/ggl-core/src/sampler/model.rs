@@ -1,8 +1,9 @@
 use crate::math::{Point3, Real};
 
 /// The prior: the noise prediction of a latent diffusion model, whose score is
-/// `s_sigma(z) = -eps_hat(z, sigma) / sigma`.
-pub trait NoisePredictor {
+/// `s_sigma(z) = -eps_hat(z, sigma) / sigma`. `Sync`, so that a sampler can run it on one
+/// thread while the guidance runs on others.
+pub trait NoisePredictor: Sync {
     /// Length of a latent vector.
     fn latent_len(&self) -> usize;
 
@@ -50,7 +51,7 @@ pub struct LossAndGradient {
 
 /// A decoder that can evaluate the IGR loss ([`crate::sampler::igr_loss_value`]) and its
 /// gradient in the latent.
-pub trait LatentSdf {
+pub trait LatentSdf: Sync {
     /// Length of a latent vector.
     fn latent_len(&self) -> usize;
 
@@ -71,4 +72,19 @@ pub trait LatentSdf {
 pub trait Guidance {
     /// The loss and its gradient at `z`; `rng` draws whatever the loss samples (scan points).
     fn evaluate(&self, z: &[Real], rng: &mut crate::rng::GglRng) -> LossAndGradient;
+
+    /// [`Self::evaluate`], with `alongside` run as well, given `rng` after the loss has drawn
+    /// from it, exactly as if it ran after `evaluate`; a guidance whose loss can be computed
+    /// once its points are drawn runs the two at the same time on rayon's threads (the
+    /// result does not depend on which runs where). By default, one after the other.
+    fn evaluate_alongside(
+        &self,
+        z: &[Real],
+        rng: &mut crate::rng::GglRng,
+        alongside: &mut (dyn FnMut(&mut crate::rng::GglRng) + Send),
+    ) -> LossAndGradient {
+        let l = self.evaluate(z, rng);
+        alongside(rng);
+        l
+    }
 }

@@ -189,8 +189,9 @@ fn vae_loss(
         ),
     );
     let z = posterior.sample(noise);
-    let tokens = vae.decode_tokens(z);
     let points = t3(rows(&batch.points, nq * 3), nq);
+    // The eikonal points below are some of these: the grid is needed at their cells only.
+    let tokens = vae.decode_tokens_at(z, &[&points]);
     let f = vae.sdf(&tokens, points.clone());
     // The eikonal term on a subset: half from the volume points, half near the surface.
     let (v, n) = (d.volume_points, d.near_points);

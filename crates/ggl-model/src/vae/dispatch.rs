@@ -63,6 +63,16 @@ impl Vae {
         }
     }
 
+    /// The latent-only part for the given `queries` alone (`[B, N, 3]` each): the grid model
+    /// computes its feature grid only where they read it ([`GridVae::decode_grid_at`]); the
+    /// VecSet's tokens serve any query.
+    pub fn decode_tokens_at(&self, z: Tensor<3>, queries: &[&Tensor<3>]) -> DecoderTokens {
+        match self {
+            Vae::VecSet(v) => DecoderTokens::VecSet(v.decode_tokens(z)),
+            Vae::Grid(v) => DecoderTokens::Grid(v.decode_grid_at(z, queries)),
+        }
+    }
+
     /// Signed distance at query points (raw, untruncated).
     ///
     /// # Shapes

@@ -51,6 +51,18 @@ pub struct FeatureGrid {
     size: usize,
     /// The finer grid's rows `[B * (2S)^3, F']`, laid out alike.
     fine: Option<Tensor<2>>,
+    /// Where only the cells that given queries read were computed
+    /// ([`GridVae::decode_grid_at`]): the row in `rows` of each cell of the full layout, -1
+    /// for the cells left out.
+    index: Option<Vec<i64>>,
+}
+
+impl FeatureGrid {
+    /// Cells whose features were computed: all of them for [`GridVae::decode_grid`], those
+    /// the queries read for [`GridVae::decode_grid_at`].
+    pub fn cells_computed(&self) -> usize {
+        self.rows.dims()[0]
+    }
 }
 
 fn conv(c_in: usize, c_out: usize, kernel: usize, device: &Device) -> Conv3d {
@@ -238,6 +250,84 @@ impl GridVae {
             rows: rows_of(v),
             size: 2 * self.cells,
             fine,
+            index: None,
+        }
+    }
+
+    /// The feature grid of latents `z` `[B, cells^3, C]` at only the cells that the
+    /// `queries` (`[B, N, 3]` each) interpolate from: the last convolution, which costs most
+    /// of the decoder's latent part, runs as one product over those cells' neighbourhoods,
+    /// gathered from the upsampled volume. The features equal [`Self::decode_grid`]'s at
+    /// those cells up to rounding, and so do the signed distances at the queries and their
+    /// gradients. A model with the finer grid gets the full grid.
+    pub fn decode_grid_at(&self, z: Tensor<3>, queries: &[&Tensor<3>]) -> FeatureGrid {
+        if self.fine_upsample.is_some() {
+            return self.decode_grid(z);
+        }
+        let [b, _, _] = z.dims();
+        let device = z.device();
+        let s = 2 * self.cells;
+        let s3 = s * s * s;
+        let v = relu(self.from_latent.forward(tokens_to_volume(z, self.cells)));
+        let up = relu(self.upsample.forward(v));
+        // The cells the queries' trilinear corners fall on, in the full layout's order.
+        let mut index = vec![-1i64; b * s3];
+        for x in queries {
+            let [_, n, _] = x.dims();
+            for row in corners(&xyz(x), n, s, false).rows {
+                index[row as usize] = 0;
+            }
+        }
+        let mut cells = Vec::new();
+        for (row, slot) in index.iter_mut().enumerate() {
+            if *slot == 0 {
+                *slot = cells.len() as i64;
+                cells.push(row);
+            }
+        }
+        // Each cell's 3x3x3 neighbourhood as rows of the volume, a zero row past the end for
+        // the padding; the kernel's offsets in the weight's (d, h, w) order.
+        let zero_row = (b * s3) as i64;
+        let mut gather = Vec::with_capacity(27 * cells.len());
+        for &row in &cells {
+            let (base, cell) = (row - row % s3, row % s3);
+            let (i, j, k) = (cell / (s * s), cell / s % s, cell % s);
+            for di in 0..3 {
+                for dj in 0..3 {
+                    for dk in 0..3 {
+                        let (a, bb, c) = (i + di, j + dj, k + dk);
+                        gather.push(
+                            if (1..=s).contains(&a) && (1..=s).contains(&bb) && (1..=s).contains(&c)
+                            {
+                                (base + ((a - 1) * s + bb - 1) * s + c - 1) as i64
+                            } else {
+                                zero_row
+                            },
+                        );
+                    }
+                }
+            }
+        }
+        let k = cells.len();
+        let rows = rows_of(up);
+        let f_in = rows.dims()[1];
+        let rows = Tensor::cat(vec![rows, Tensor::zeros([1, f_in], &device)], 0);
+        let idx = Tensor::<1, Int>::from_data(TensorData::new(gather, [27 * k]), &device);
+        let patches = rows.select(0, idx).reshape([k, 27 * f_in]);
+        // Conv3d's weight [out, in, 3, 3, 3] as the product's [27 * in, out].
+        let conv = &self.feature_conv;
+        let w = conv.weight.val();
+        let f_out = w.dims()[0];
+        let w = w.permute([2, 3, 4, 1, 0]).reshape([27 * f_in, f_out]);
+        let mut out = patches.matmul(w);
+        if let Some(bias) = &conv.bias {
+            out = out + bias.val().unsqueeze_dim::<2>(0);
+        }
+        FeatureGrid {
+            rows: out,
+            size: s,
+            fine: None,
+            index: Some(index),
         }
     }
 
@@ -245,9 +335,16 @@ impl GridVae {
     /// so its tangents are the projected tangents).
     fn interpolate(&self, grid: &FeatureGrid, x: &Tensor<3>, with_tangents: bool) -> Interp {
         let flat = xyz(x);
-        let mut out = interpolate_rows(&grid.rows, grid.size, x, &flat, with_tangents);
+        let mut out = interpolate_rows(
+            &grid.rows,
+            grid.size,
+            grid.index.as_deref(),
+            x,
+            &flat,
+            with_tangents,
+        );
         if let (Some(rows), Some(proj)) = (&grid.fine, &self.fine_proj) {
-            let fine = interpolate_rows(rows, 2 * grid.size, x, &flat, with_tangents);
+            let fine = interpolate_rows(rows, 2 * grid.size, None, x, &flat, with_tangents);
             out.features = out.features + proj.forward(fine.features);
             out.tangents = match (out.tangents, fine.tangents) {
                 (Some(t), Some(ft)) => Some(t + proj.forward(ft)),
@@ -310,17 +407,28 @@ fn rows_of(v: Tensor<5>) -> Tensor<2> {
 }
 
 /// Trilinear interpolation of the grid `rows` of `size` cells per axis at the points `x`
-/// (`flat`: their coordinates), and the interpolation's tangents along x, y and z.
+/// (`flat`: their coordinates), and the interpolation's tangents along x, y and z; `index`
+/// maps the full layout's cells to `rows` where only some were computed.
 fn interpolate_rows(
     rows: &Tensor<2>,
     size: usize,
+    index: Option<&[i64]>,
     x: &Tensor<3>,
     flat: &[f32],
     with_tangents: bool,
 ) -> Interp {
     let [b, n, _] = x.dims();
     let device = x.device();
-    let c = corners(flat, n, size, with_tangents);
+    let mut c = corners(flat, n, size, with_tangents);
+    if let Some(index) = index {
+        for r in &mut c.rows {
+            *r = index[*r as usize];
+            debug_assert!(
+                *r >= 0,
+                "a query outside the cells the grid was computed at"
+            );
+        }
+    }
     let f = rows.dims()[1];
     let idx = Tensor::<1, Int>::from_data(TensorData::new(c.rows, [b * n * 8]), &device);
     let gathered = rows.clone().select(0, idx).reshape([b * n, 8, f]);
