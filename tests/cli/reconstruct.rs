@@ -20,11 +20,10 @@ use crate::{assert_clean_failure, ggl, run, torus_scan};
 /// for the latent that reconstruction starts from (seed 0), has a surface through the middle of
 /// the box. Enough to test the pipeline (frames, samplers, reports), not its quality.
 fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
-    // Burn's random stream is per device and shared by threads: build fixtures in turn.
-    static TURN: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
     let device = Device::flex();
-    device.seed(11);
+    // Burn's random stream is one for the process, shared by threads: hold it while the
+    // fixture draws its weights.
+    let _stream = ggl_model::seeding::seeded_stream(&device, 11);
     let vc = VaeConfig {
         tokens: 16,
         channels: 4,

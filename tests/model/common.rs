@@ -93,8 +93,8 @@ pub fn prepared_shapes(dir: &Path, category: Category, n: usize) {
     }
 }
 
-/// Burn's random numbers (parameter initialisation, dropout) come from one stream per device,
-/// shared by every thread: tests that train, and compare weights, take turns.
+/// Tests that train take turns: ggl_model::seeding keeps their random draws apart, and two
+/// trainings at once would only share the cores.
 pub static TRAINING: Mutex<()> = Mutex::new(());
 
 /// A grid VAE of 2^3 cells, as small as the tiny VecSet.

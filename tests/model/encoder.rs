@@ -50,8 +50,8 @@ fn the_encoder_sees_its_training_count_and_the_baseline_decodes_the_mean() {
     let dir = tempfile::tempdir().unwrap();
     let vc = tiny_vae();
     let plain = Device::flex();
-    plain.seed(5);
-    let vae = randomise_sdf_head(Vae::new(&vc, &plain), 9);
+    let vae = ggl_model::seeding::build_seeded(&plain, 5, || Vae::new(&vc, &plain));
+    let vae = randomise_sdf_head(vae, 9);
     let vae_dir = dir.path().join("vae");
     save_run(&vae_dir, &vc, &vae).unwrap();
     let mut tc = tiny_train(1);

@@ -30,8 +30,7 @@ fn vals(t: Tensor<2>) -> Vec<f32> {
 
 /// A VAE whose SDF head is not zero, so gradients are not trivially zero.
 fn vae(config: &VaeConfig, device: &Device) -> Vae {
-    device.seed(3);
-    let v = Vae::new(config, device);
+    let v = ggl_model::seeding::build_seeded(device, 3, || Vae::new(config, device));
     let v = ggl_model::vae::testing::randomise_fine_projection(v, 5);
     ggl_model::vae::testing::randomise_sdf_head(v, 7)
 }
@@ -54,7 +53,8 @@ fn spatial_gradient_matches_central_differences() {
 
 /// The grid model's field is piecewise smooth (ReLU kinks, and trilinear weights that change
 /// form at cell centres), so a difference quotient that straddles a kink is not a derivative:
-/// components whose quotients at steps h and h/2 disagree are skipped, and most must remain.
+/// components whose quotients at steps h and h/2, or whose one-sided quotients, disagree are
+/// skipped, and most must remain.
 #[test]
 fn grid_spatial_gradient_matches_central_differences() {
     spatial_gradient_check(&tiny_grid(), 1e-3);
@@ -65,33 +65,36 @@ fn spatial_gradient_check(config: &VaeConfig, h: f32) {
     let vae = vae(config, &device);
     let tokens = vae.decode_tokens(latent(&device));
     let x = points();
-    let (_, g) = vae.sdf_with_gradient(&tokens, tensor3(x.clone(), [1, 20, 3], &device));
-    let g = g.into_data().try_to_vec::<f32>().unwrap();
+    let (f0, g) = vae.sdf_with_gradient(&tokens, tensor3(x.clone(), [1, 20, 3], &device));
+    let (f0, g) = (vals(f0), g.into_data().try_to_vec::<f32>().unwrap());
     let mut worst: f32 = 0.0;
     let mut scale: f32 = 0.0;
     let mut checked = 0;
     for a in 0..3 {
-        let quotients = |h: f32| {
-            let shift = |s: f32| {
-                let mut y = x.clone();
-                for n in 0..20 {
-                    y[n * 3 + a] += s;
-                }
-                vals(vae.sdf(&tokens, tensor3(y, [1, 20, 3], &device)))
-            };
-            let (p, m) = (shift(h), shift(-h));
-            (0..20)
-                .map(|n| (p[n] - m[n]) / (2.0 * h))
-                .collect::<Vec<f32>>()
+        let shift = |s: f32| {
+            let mut y = x.clone();
+            for n in 0..20 {
+                y[n * 3 + a] += s;
+            }
+            vals(vae.sdf(&tokens, tensor3(y, [1, 20, 3], &device)))
         };
-        let (fd, half) = (quotients(h), quotients(h / 2.0));
+        let (p, m, p2, m2) = (shift(h), shift(-h), shift(h / 2.0), shift(-h / 2.0));
         for n in 0..20 {
-            if (fd[n] - half[n]).abs() > 1e-3 * fd[n].abs().max(1.0) {
+            let fd = (p[n] - m[n]) / (2.0 * h);
+            let half = (p2[n] - m2[n]) / h;
+            // Where the field is smooth, the second difference at step h is four times the
+            // one at h/2; a kink at distance d within the step breaks that by about the jump
+            // in slope when d is small, where the central quotients at h and h/2 can agree.
+            // Together they leave unseen only jumps below 0.016 (an error below 0.008).
+            let second = |p: f32, m: f32| p - 2.0 * f0[n] + m;
+            let kink = (second(p[n], m[n]) - 4.0 * second(p2[n], m2[n])).abs() / h;
+            let tol = fd.abs().max(1.0);
+            if (fd - half).abs() > 1e-3 * tol || kink > 1e-2 * tol {
                 continue;
             }
             checked += 1;
-            worst = worst.max((fd[n] - g[n * 3 + a]).abs());
-            scale = scale.max(fd[n].abs());
+            worst = worst.max((fd - g[n * 3 + a]).abs());
+            scale = scale.max(fd.abs());
         }
     }
     eprintln!(
@@ -209,17 +212,18 @@ fn eikonal_gradient_check_at(config: &VaeConfig, amplify: f32) {
 /// differences of the loss.
 #[test]
 fn igr_loss_in_parts_matches_one_graph_and_finite_differences() {
-    igr_loss_in_parts_check(&tiny());
+    igr_loss_in_parts_check(&tiny(), 1.0);
 }
 
 /// The same for the grid model, whose parts compute the feature grid only at the cells
-/// their points read.
+/// their points read. Its convolutions amplified, as for the eikonal check, so that the
+/// latent's gradient is well above what single precision resolves.
 #[test]
 fn grid_igr_loss_in_parts_matches_one_graph_and_finite_differences() {
-    igr_loss_in_parts_check(&tiny_grid());
+    igr_loss_in_parts_check(&tiny_grid(), 1.5);
 }
 
-fn igr_loss_in_parts_check(config: &VaeConfig) {
+fn igr_loss_in_parts_check(config: &VaeConfig, amplify: f32) {
     use ggl_core::math::Point3;
     use ggl_core::sampler::{LatentSdf, LossWeights};
     use ggl_model::denoiser::{Denoiser, DenoiserConfig};
@@ -238,7 +242,7 @@ fn igr_loss_in_parts_check(config: &VaeConfig) {
     };
     let model = LatentModel::new(
         config.clone(),
-        vae(config, &ad),
+        ggl_model::vae::testing::amplify_grid_decoder(vae(config, &ad), amplify),
         dc.clone(),
         Denoiser::new(&dc, &ad),
         ad.clone(),
@@ -348,7 +352,7 @@ fn igr_loss_in_parts_check(config: &VaeConfig) {
         let fd = (at(h) - at(-h)) / (2.0 * h);
         fd_worst = fd_worst.max((fd - l.gradient[i]).abs());
     }
-    eprintln!("d igr/du: largest difference {fd_worst:.2e}, gradient scale {scale:.3}");
+    eprintln!("d igr/du: largest difference {fd_worst:.2e}, gradient scale {scale:.2e}");
     assert!(
         fd_worst < 3e-2 * scale,
         "finite differences differ by {fd_worst}"

@@ -38,8 +38,8 @@ fn save_then_load_gives_identical_outputs() {
     let device = Device::flex();
     let dir = tempfile::tempdir().unwrap();
     let cfg = tiny_vae();
-    device.seed(5);
-    let vae = ggl_model::vae::testing::randomise_sdf_head(Vae::new(&cfg, &device), 2);
+    let vae = ggl_model::seeding::build_seeded(&device, 5, || Vae::new(&cfg, &device));
+    let vae = ggl_model::vae::testing::randomise_sdf_head(vae, 2);
     save_run(dir.path(), &cfg, &vae).unwrap();
     let (cfg2, back) = load_run(dir.path(), &device, |c: &ggl_model::vae::VaeConfig, d| {
         Ok(Vae::new(c, d))
@@ -210,11 +210,11 @@ fn a_grid_models_weights_start_the_same_model_with_a_finer_grid() {
     let device = Device::flex();
     let coarse_cfg = crate::common::tiny_grid_vae();
     let fine_cfg = crate::common::tiny_fine_grid_vae();
-    device.seed(8);
-    let coarse = ggl_model::vae::testing::randomise_sdf_head(Vae::new(&coarse_cfg, &device), 3);
+    let seeded =
+        |seed, cfg| ggl_model::seeding::build_seeded(&device, seed, || Vae::new(cfg, &device));
+    let coarse = ggl_model::vae::testing::randomise_sdf_head(seeded(8, &coarse_cfg), 3);
     let bytes = ggl_model::run::Weights::to_weights(&coarse).unwrap();
-    device.seed(9);
-    let fine = Vae::new(&fine_cfg, &device)
+    let fine = seeded(9, &fine_cfg)
         .with_partial_weights(&bytes, "coarse.bpk")
         .unwrap();
     let z = Tensor::<3>::from_data(
@@ -248,4 +248,43 @@ fn a_grid_models_weights_start_the_same_model_with_a_finer_grid() {
         .with_partial_weights(&fine_bytes, "fine.bpk")
         .unwrap_err();
     assert!(err.to_string().contains("fine.bpk"), "{err}");
+}
+
+/// burn's random stream is one for the process: models built with `build_seeded` on several
+/// threads at once get the weights each seed gives alone. (With `Device::seed` followed by
+/// `Vae::new`, each model's lazily drawn parameters took turns on the stream with the others'.)
+#[test]
+fn models_seeded_on_several_threads_at_once_get_the_weights_of_their_seed() {
+    use burn::module::{Module, ModuleVisitor, Param};
+    use ggl_model::seeding::build_seeded;
+    /// Every float parameter's values, in the module's order.
+    struct Values(Vec<f32>);
+    impl ModuleVisitor for Values {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let v = param.val().into_data().try_to_vec::<f32>().unwrap();
+            self.0.extend(v);
+        }
+    }
+    let device = Device::flex();
+    let cfg = tiny_vae();
+    let weights = |seed: u64| {
+        let vae = build_seeded(&device, seed, || Vae::new(&cfg, &device));
+        let mut values = Values(Vec::new());
+        vae.visit(&mut values);
+        values.0
+    };
+    let alone: Vec<Vec<f32>> = (0..4).map(weights).collect();
+    assert_ne!(alone[0], alone[1], "different seeds give different weights");
+    for _ in 0..3 {
+        let together: Vec<Vec<f32>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..4u64)
+                .map(|seed| s.spawn(move || weights(seed)))
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        assert!(
+            together == alone,
+            "a model built beside others got other weights"
+        );
+    }
 }

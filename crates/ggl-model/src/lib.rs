@@ -20,6 +20,7 @@ pub mod latent;
 mod load;
 pub mod reconstruct;
 pub mod run;
+pub mod seeding;
 mod spread;
 pub mod toy;
 pub mod train;

@@ -54,8 +54,7 @@ pub fn train(
     seed: u64,
 ) -> Mlp {
     let device = Device::flex().autodiff();
-    device.seed(seed);
-    let mut model = Mlp::new(width, &device);
+    let mut model = crate::seeding::build_seeded(&device, seed, || Mlp::new(width, &device));
     let mut optim = AdamWConfig::new().with_weight_decay(0.0).init();
     let mut rng = seeded(seed);
     for step in 0..steps {

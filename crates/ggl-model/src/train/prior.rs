@@ -135,8 +135,7 @@ pub fn train_prior(
     write_config(&out.join("config.json"), &dc)?;
     write_config(&out.join("train.json"), &tc)?;
 
-    device.seed(tc.seed);
-    let model = Denoiser::new(&dc, device);
+    let model = crate::seeding::build_seeded(device, tc.seed, || Denoiser::new(&dc, device));
     let optim = AdamWConfig::new().with_weight_decay(tc.weight_decay).init();
     let settings = LoopSettings {
         out,
@@ -156,7 +155,11 @@ pub fn train_prior(
         ckpt,
         |model, step| {
             let mut rng = seeded(derive_seed(tc.seed, &format!("prior-step-{step}")));
-            device.seed(derive_seed(tc.seed, &format!("prior-dropout-{step}")));
+            // Held through the forward pass, whose dropout draws from the device's stream.
+            let _dropout = crate::seeding::seeded_stream(
+                device,
+                derive_seed(tc.seed, &format!("prior-dropout-{step}")),
+            );
             let (mut z, mut classes) = (Vec::with_capacity(b * m * c), Vec::with_capacity(b));
             for _ in 0..b {
                 let (zi, ci) = cache.sample(rng.random_range(0..cache.entries()), &mut rng);

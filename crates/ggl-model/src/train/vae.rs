@@ -258,15 +258,20 @@ pub fn train_vae(
     write_config(&out.join("config.json"), &vc)?;
     write_config(&out.join("train.json"), &tc)?;
 
-    device.seed(tc.seed);
-    let vae = Vae::new(&vc, device);
-    if ckpt.is_none() {
-        // Parameters are drawn from the device's stream lazily, on first use. One forward pass
-        // here fixes them in the forward order, the same for any number of shards (and the
-        // order of runs made before sharding existed).
-        let first = draw_vae_batch(&set, &vc, &tc, 0)?;
-        let _ = vae_loss(&vae, &first, 0..tc.batch.min(1), &vc, &tc, device);
-    }
+    let first = match &ckpt {
+        None => Some(draw_vae_batch(&set, &vc, &tc, 0)?),
+        Some(_) => None,
+    };
+    let vae = crate::seeding::build_seeded(device, tc.seed, || {
+        let vae = Vae::new(&vc, device);
+        if let Some(first) = &first {
+            // Parameters are drawn from the device's stream lazily, on first use. One forward
+            // pass here fixes them in the forward order, the same for any number of shards
+            // (and the order of runs made before sharding existed).
+            let _ = vae_loss(&vae, first, 0..tc.batch.min(1), &vc, &tc, device);
+        }
+        vae
+    });
     let vae = match (&ckpt, &tc.init) {
         (None, Some(dir)) => {
             let path = dir.join(WEIGHTS_FILE);
