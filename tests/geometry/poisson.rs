@@ -30,7 +30,7 @@ fn estimated_normals_of_a_sphere_are_normal_and_point_outward() {
     let pts = sphere_points(3000, 0.5);
     let graph = knn_graph(&pts, 20).unwrap();
     let mut normals = estimate_normals(&pts, &graph);
-    orient_normals(&pts, &mut normals, &graph);
+    orient_normals(&pts, &mut normals, &graph, 1.0);
     let centre = Vector3::new(0.0, 0.0, 0.1);
     let worst = pts
         .iter()
@@ -40,6 +40,68 @@ fn estimated_normals_of_a_sphere_are_normal_and_point_outward() {
     assert!(
         worst > 0.99,
         "least agreement with the outward normal {worst}"
+    );
+}
+
+/// Points on the surface of a thin slab `w × w × t` centred at the origin (a table top, a
+/// slat), evenly by area with a seeded generator, with the true outward normal of each.
+fn slab_points(n: usize, w: Real, t: Real) -> (Vec<Point3>, Vec<Vector3>) {
+    use rand::RngExt;
+    let mut rng = ggl_core::rng::seeded(4);
+    let (face, side) = (w * w, w * t);
+    let total = 2.0 * face + 4.0 * side;
+    (0..n)
+        .map(|_| {
+            let (u, v): (Real, Real) = (rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+            let pick = rng.random::<Real>() * total;
+            let (h, s) = (w / 2.0, t / 2.0);
+            if pick < 2.0 * face {
+                let z = if pick < face { s } else { -s };
+                (
+                    Point3::new(u * w, v * w, z),
+                    Vector3::new(0.0, 0.0, z.signum()),
+                )
+            } else {
+                let k = ((pick - 2.0 * face) / side) as usize % 4;
+                let (a, b) = (u * w, v * t);
+                match k {
+                    0 => (Point3::new(h, a, b), Vector3::x()),
+                    1 => (Point3::new(-h, a, b), -Vector3::x()),
+                    2 => (Point3::new(a, h, b), Vector3::y()),
+                    _ => (Point3::new(a, -h, b), -Vector3::y()),
+                }
+            }
+        })
+        .unzip()
+}
+
+/// A slab thinner than the neighbourhoods (0.08 against about 0.1): each point's nearest neighbours include points of
+/// the far face, whose normals are antiparallel. Hoppe's weight alone orients much of one face
+/// like the other; the off-plane penalty keeps the faces apart.
+#[test]
+fn normals_of_a_thin_slab_keep_its_two_faces_apart() {
+    let (pts, truth) = slab_points(3000, 1.0, 0.08);
+    let graph = knn_graph(&pts, 30).unwrap();
+    let agreement = |penalty: Real| {
+        let mut normals = estimate_normals(&pts, &graph);
+        orient_normals(&pts, &mut normals, &graph, penalty);
+        let along = normals
+            .iter()
+            .zip(&truth)
+            .filter(|(n, t)| n.dot(t) > 0.0)
+            .count();
+        let f = along as Real / pts.len() as Real;
+        // The orientation as a whole is free (Poisson flips an inward field).
+        f.max(1.0 - f)
+    };
+    let (plain, penalised) = (agreement(0.0), agreement(1.0));
+    eprintln!(
+        "points oriented as the slab: {plain:.3} with Hoppe's weight, {penalised:.3} with the penalty"
+    );
+    assert!(penalised > 0.98, "with the penalty only {penalised}");
+    assert!(
+        plain < 0.9,
+        "Hoppe's weight alone already orients {plain}: the test shows nothing"
     );
 }
 

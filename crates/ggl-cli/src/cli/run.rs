@@ -116,6 +116,10 @@ pub struct PoissonArgs {
     /// Poisson: neighbours per point for normals, their orientation and the point's area.
     #[arg(long, default_value_t = 30)]
     pub poisson_neighbors: usize,
+    /// Poisson: penalty on orienting a normal from a neighbour that lies off its tangent plane
+    /// (across a thin part); 0 is Hoppe's minimum spanning tree alone.
+    #[arg(long, default_value_t = 1.0)]
+    pub poisson_off_plane_penalty: f32,
     /// Poisson: remove the vertices whose point density is below this quantile (0 keeps the
     /// whole watertight surface; 0.01-0.1 removes what the points do not support).
     #[arg(long, default_value_t = 0.0)]

@@ -19,6 +19,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         depth: args.poisson.poisson_depth,
         screening: args.poisson.poisson_screening,
         neighbors: args.poisson.poisson_neighbors,
+        off_plane_penalty: args.poisson.poisson_off_plane_penalty,
         trim_quantile: args.poisson.poisson_trim,
         use_input_normals: !args.poisson.poisson_estimate_normals,
         ..Default::default()

@@ -73,10 +73,25 @@ pub fn estimate_normals(points: &[Point3], graph: &[Vec<(usize, Real)>]) -> Vec<
 }
 
 /// Flip `normals` so that neighbours agree: a minimum spanning tree over the symmetric
-/// neighbour graph with weights `1 - |n_i . n_j|` (nearly parallel neighbours first) is grown
-/// from the highest point of each connected piece, whose normal is made to point up (+z),
-/// and each point takes the side of its parent in the tree.
-pub fn orient_normals(points: &[Point3], normals: &mut [Vector3], graph: &[Vec<(usize, Real)>]) {
+/// neighbour graph is grown from the highest point of each connected piece, whose normal is
+/// made to point up (+z), and each point takes the side of its parent in the tree (Hoppe et
+/// al. 1992).
+///
+/// An edge from point i to point j, `d` the unit direction between them, weighs
+/// `1 - |n_i . n_j| + off_plane_penalty * max(|n_i . d|, |n_j . d|)`: Hoppe's weight (nearly
+/// parallel neighbours first) plus a penalty for a neighbour that lies off the tangent planes.
+/// A point on the other side of a thin part (a slat, a sheet, a table top) is such a
+/// neighbour: its normal is antiparallel, so Hoppe's weight alone takes that edge among the
+/// first and gives the far side the near side's orientation. With the penalty the tree
+/// crosses a gap only where nothing else connects the two sides. 0 is Hoppe's weight alone;
+/// [`crate::surface::poisson::PoissonConfig`]'s default is 1 (the README's "Screened Poisson"
+/// has the measurements).
+pub fn orient_normals(
+    points: &[Point3],
+    normals: &mut [Vector3],
+    graph: &[Vec<(usize, Real)>],
+    off_plane_penalty: Real,
+) {
     let n = points.len();
     let mut adjacency: Vec<Vec<usize>> = graph
         .iter()
@@ -107,7 +122,14 @@ pub fn orient_normals(points: &[Point3], normals: &mut [Vector3], graph: &[Vec<(
         let push = |heap: &mut BinaryHeap<_>, i: usize, normals: &[Vector3], done: &[bool]| {
             for &j in &adjacency[i] {
                 if !done[j] {
-                    let w = 1.0 - normals[i].dot(&normals[j]).abs();
+                    let d = points[j] - points[i];
+                    let len = d.norm();
+                    let off = if len > 0.0 {
+                        (normals[i].dot(&d).abs()).max(normals[j].dot(&d).abs()) / len
+                    } else {
+                        0.0
+                    };
+                    let w = 1.0 - normals[i].dot(&normals[j]).abs() + off_plane_penalty * off;
                     heap.push(Reverse((OrderedWeight(w), j, i)));
                 }
             }

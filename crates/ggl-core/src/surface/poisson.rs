@@ -37,8 +37,12 @@ pub struct PoissonConfig {
     /// Neighbours of each point for its normal, its orientation and the area it stands for.
     /// Default 30.
     pub neighbors: usize,
-    /// Use the cloud's own normals where it has them (flipped to agree with their neighbours
-    /// only if `reorient`). Default true.
+    /// Penalty on an edge of the orientation's spanning tree whose neighbour lies off the
+    /// tangent planes ([`crate::surface::normals::orient_normals`]): it keeps the two sides
+    /// of a thin part from taking each other's orientation. 0 is Hoppe's weight alone.
+    /// Default 1.
+    pub off_plane_penalty: Real,
+    /// Use the cloud's own normals where it has them, as they are. Default true.
     pub use_input_normals: bool,
     /// Remove the mesh's vertices whose sample density is below this quantile of all
     /// vertices' densities (0 keeps the whole, watertight surface; Open3D users often take
@@ -61,6 +65,7 @@ impl Default for PoissonConfig {
             scale: 1.1,
             screening: 4.0,
             neighbors: 30,
+            off_plane_penalty: 1.0,
             use_input_normals: true,
             trim_quantile: 0.0,
             coarse_depth: 5,
@@ -91,6 +96,12 @@ impl PoissonConfig {
             return bad(format!(
                 "neighbors must be at least 3, got {}",
                 self.neighbors
+            ));
+        }
+        if !(self.off_plane_penalty >= 0.0 && self.off_plane_penalty.is_finite()) {
+            return bad(format!(
+                "the off-plane penalty must be >= 0, got {}",
+                self.off_plane_penalty
             ));
         }
         if !(0.0..1.0).contains(&self.trim_quantile) {
@@ -134,7 +145,7 @@ pub fn poisson_reconstruct(
         (Some(n), true) => (normalized(n)?, false),
         _ => {
             let mut n = estimate_normals(points, &graph);
-            orient_normals(points, &mut n, &graph);
+            orient_normals(points, &mut n, &graph, config.off_plane_penalty);
             (n, true)
         }
     };
