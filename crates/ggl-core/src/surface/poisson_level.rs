@@ -115,8 +115,24 @@ impl System {
         }
     }
 
-    /// `out = (L + S) x` on the nodes of `active` (the others of `out` untouched).
-    fn apply(&self, x: &[Real], active: &[u32], out: &mut [Real]) {
+    /// Solve by conjugate gradients for the nodes of `active` (sorted), starting from `x` and
+    /// holding the other nodes of `x` fixed, until the residual falls by `tolerance` or
+    /// `max_iterations` pass. Returns the iterations made.
+    ///
+    /// The iteration's vectors hold the active nodes only ([`ActiveNodes`]): at the finest
+    /// depth they are about a twelfth of the grid, and vectors over the whole grid cost more in fresh
+    /// pages than the iterations that read them.
+    pub fn solve(
+        &self,
+        x: &mut [Real],
+        active: &[u32],
+        tolerance: Real,
+        max_iterations: usize,
+    ) -> usize {
+        let nodes = ActiveNodes::new(&self.lattice, active);
+        let screen = nodes.screen_slots(&self.screen);
+        let m = active.len();
+        // r = b - (L + S) x on the active nodes, with the fixed nodes' values in x.
         let n = self.lattice.n;
         let nn = n * n;
         let lap: Vec<Real> = active
@@ -148,76 +164,158 @@ impl System {
                 s
             })
             .collect();
-        for (&c, v) in active.iter().zip(lap) {
-            out[c as usize] = v;
-        }
-        // The screening's rows (it also adds into inactive nodes, which no caller reads).
-        for (corners, beta) in &self.screen {
+        let mut ax = lap;
+        for ((corners, beta), slots) in self.screen.iter().zip(&screen) {
             let s: Real = corners.iter().map(|&(i, w)| w * x[i]).sum::<Real>() * beta;
-            for &(i, w) in corners {
-                out[i] += w * s;
+            for (&(_, w), &a) in corners.iter().zip(slots) {
+                if a != OUTSIDE {
+                    ax[a as usize] += w * s;
+                }
             }
         }
-    }
-
-    /// Solve by conjugate gradients for the nodes of `active`, starting from `x` and holding
-    /// the other nodes of `x` fixed, until the residual falls by `tolerance` or `max_iterations`
-    /// pass. Returns the iterations made.
-    pub fn solve(
-        &self,
-        x: &mut [Real],
-        active: &[u32],
-        tolerance: Real,
-        max_iterations: usize,
-    ) -> usize {
-        let len = x.len();
-        let mut ax = vec![0 as Real; len];
-        self.apply(x, active, &mut ax);
-        let mut r = vec![0 as Real; len];
-        for &c in active {
-            let c = c as usize;
-            r[c] = self.rhs[c] - ax[c];
-        }
+        let mut r: Vec<Real> = active
+            .iter()
+            .zip(&ax)
+            .map(|(&c, &v)| self.rhs[c as usize] - v)
+            .collect();
+        drop(ax);
         let mut p = r.clone();
+        let mut xa: Vec<Real> = active.iter().map(|&c| x[c as usize]).collect();
         // Partial sums over fixed chunks, added in order: the same sum on any thread count.
         let dot = |a: &[Real], b: &[Real]| -> f64 {
-            let parts: Vec<f64> = active
+            let parts: Vec<f64> = a
                 .par_chunks(8192)
-                .map(|chunk| {
-                    chunk
-                        .iter()
-                        .map(|&c| a[c as usize] as f64 * b[c as usize] as f64)
-                        .sum()
-                })
+                .zip(b.par_chunks(8192))
+                .map(|(a, b)| a.iter().zip(b).map(|(&u, &v)| u as f64 * v as f64).sum())
                 .collect();
             parts.iter().sum()
         };
         let mut rr = dot(&r, &r);
         let target = rr * (tolerance as f64).powi(2);
-        let mut ap = vec![0 as Real; len];
+        let mut ap = vec![0 as Real; m];
         let mut iterations = 0;
         while iterations < max_iterations && rr > target && rr > 0.0 {
-            // `p` is zero off `active`, so what `apply` leaves on other nodes is never read.
-            self.apply(&p, active, &mut ap);
+            // `p` is zero on the fixed nodes: the stencil and the screening read it as such.
+            nodes.apply(&p, &self.screen, &screen, &mut ap);
             let pap = dot(&p, &ap);
             if pap <= 0.0 {
                 break;
             }
             let alpha = (rr / pap) as Real;
-            for &c in active {
-                let c = c as usize;
-                x[c] += alpha * p[c];
-                r[c] -= alpha * ap[c];
+            for a in 0..m {
+                xa[a] += alpha * p[a];
+                r[a] -= alpha * ap[a];
             }
             let rr_new = dot(&r, &r);
             let beta = (rr_new / rr) as Real;
-            for &c in active {
-                let c = c as usize;
-                p[c] = r[c] + beta * p[c];
+            for a in 0..m {
+                p[a] = r[a] + beta * p[a];
             }
             rr = rr_new;
             iterations += 1;
         }
+        for (&c, v) in active.iter().zip(xa) {
+            x[c as usize] = v;
+        }
         iterations
+    }
+}
+
+/// A neighbour slot that is not an active node: a fixed node (value 0 in the iteration's
+/// vectors) or, in the stencil, off the grid.
+const OUTSIDE: u32 = u32::MAX;
+/// A stencil neighbour off the grid (no term at all).
+const OFF_GRID: u32 = u32::MAX - 1;
+
+/// The active nodes of a solve as slots `0..m` (in grid order), each with the slots of its six
+/// grid neighbours (-x, +x, -y, +y, -z, +z).
+struct ActiveNodes<'a> {
+    active: &'a [u32],
+    neighbours: Vec<[u32; 6]>,
+}
+
+impl<'a> ActiveNodes<'a> {
+    fn new(lattice: &Lattice, active: &'a [u32]) -> Self {
+        let n = lattice.n;
+        let nn = n * n;
+        let slot = |c: usize| match active.binary_search(&(c as u32)) {
+            Ok(a) => a as u32,
+            Err(_) => OUTSIDE,
+        };
+        let neighbours = active
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&c| {
+                let c = c as usize;
+                let (i, j, k) = (c % n, (c / n) % n, c / nn);
+                let at = |inside: bool, d: isize| {
+                    if inside {
+                        slot((c as isize + d) as usize)
+                    } else {
+                        OFF_GRID
+                    }
+                };
+                let (n, nn) = (n as isize, nn as isize);
+                [
+                    at(i > 0, -1),
+                    at(i + 1 < n as usize, 1),
+                    at(j > 0, -n),
+                    at(j + 1 < n as usize, n),
+                    at(k > 0, -nn),
+                    at(k + 1 < n as usize, nn),
+                ]
+            })
+            .collect();
+        ActiveNodes { active, neighbours }
+    }
+
+    /// Each screening sample's corners as slots ([`OUTSIDE`] for fixed nodes).
+    fn screen_slots(&self, screen: &[([(usize, Real); 8], Real)]) -> Vec<[u32; 8]> {
+        screen
+            .par_iter()
+            .map(|(corners, _)| {
+                corners.map(|(c, _)| match self.active.binary_search(&(c as u32)) {
+                    Ok(a) => a as u32,
+                    Err(_) => OUTSIDE,
+                })
+            })
+            .collect()
+    }
+
+    /// `out = (L + S) p` on the active nodes, `p` over the active nodes (zero on the fixed).
+    fn apply(
+        &self,
+        p: &[Real],
+        screen: &[([(usize, Real); 8], Real)],
+        slots: &[[u32; 8]],
+        out: &mut [Real],
+    ) {
+        let value = |a: u32| if a == OUTSIDE { 0.0 } else { p[a as usize] };
+        out.par_iter_mut()
+            .with_min_len(4096)
+            .zip(self.neighbours.par_iter())
+            .zip(p.par_iter())
+            .for_each(|((o, nbrs), &v)| {
+                let mut s = 0.0;
+                for &b in nbrs {
+                    if b != OFF_GRID {
+                        s += v - value(b);
+                    }
+                }
+                *o = s;
+            });
+        for ((corners, beta), slots) in screen.iter().zip(slots) {
+            let s: Real = corners
+                .iter()
+                .zip(slots)
+                .map(|(&(_, w), &a)| w * value(a))
+                .sum::<Real>()
+                * beta;
+            for (&(_, w), &a) in corners.iter().zip(slots) {
+                if a != OUTSIDE {
+                    out[a as usize] += w * s;
+                }
+            }
+        }
     }
 }
