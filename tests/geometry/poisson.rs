@@ -165,7 +165,7 @@ fn trimming_removes_the_surface_far_from_a_half_sphere_and_keeps_the_rest() {
     let cloud = PointCloud::new(pts.clone(), None).unwrap();
     let (whole, _) = poisson_reconstruct(&cloud, &config(6)).unwrap();
     let trimmed_config = PoissonConfig {
-        trim_quantile: 0.4,
+        trim_quantile: 0.3,
         ..config(6)
     };
     let (trimmed, report) = poisson_reconstruct(&cloud, &trimmed_config).unwrap();
@@ -174,7 +174,8 @@ fn trimming_removes_the_surface_far_from_a_half_sphere_and_keeps_the_rest() {
     let count = |m: &ggl_core::TriMesh, f: &dyn Fn(Real) -> bool| {
         m.vertices.iter().filter(|v| f(v.y)).count()
     };
-    let (low, high) = (|y: Real| y < -0.2, |y: Real| y > 0.05);
+    // The lid closing the hemisphere lies just below its rim (the box's faces held outside).
+    let (low, high) = (|y: Real| y < -0.03, |y: Real| y > 0.05);
     let (lw, lt) = (count(&whole, &low), count(&trimmed, &low));
     let (hw, ht) = (count(&whole, &high), count(&trimmed, &high));
     assert!(lt * 10 < lw, "unsupported part: {lt} of {lw} vertices left");
@@ -218,4 +219,41 @@ fn clouds_that_carry_no_surface_are_refused_with_the_reason() {
         ..Default::default()
     };
     assert!(bad.validate().unwrap_err().to_string().contains("depth"));
+}
+
+/// An open bowl with its true normals: with free faces the function's level set runs out of
+/// the bowl's rim to the box, whose faces then cap it; held outside at the faces, the surface
+/// closes the bowl near its rim.
+#[test]
+fn a_dirichlet_boundary_keeps_an_open_bowls_surface_off_the_box() {
+    use ggl_core::surface::PoissonBoundary;
+    let pts: Vec<Point3> = sphere_points(6000, 0.5)
+        .into_iter()
+        .filter(|p| p.y < 0.1)
+        .collect();
+    let centre = Vector3::new(0.0, 0.0, 0.1);
+    let normals: Vec<Vector3> = pts
+        .iter()
+        .map(|p| (p.coords - centre).normalize())
+        .collect();
+    let cloud = PointCloud::new(pts.clone(), Some(normals)).unwrap();
+    // The points reach y = 0.1 at the rim; the box (1.1 times the extent of 1) reaches 0.35.
+    let top = |boundary| {
+        let cfg = PoissonConfig {
+            boundary,
+            ..config(6)
+        };
+        let (mesh, _) = poisson_reconstruct(&cloud, &cfg).unwrap();
+        assert!(mesh.welded().edge_report().is_closed(), "watertight");
+        mesh.vertices.iter().map(|v| v.y).fold(Real::MIN, Real::max)
+    };
+    let (free, held) = (
+        top(PoissonBoundary::Neumann),
+        top(PoissonBoundary::Dirichlet),
+    );
+    assert!(
+        free > 0.34,
+        "with free faces the surface reaches y = {free}"
+    );
+    assert!(held < 0.2, "held outside, the surface reaches y = {held}");
 }

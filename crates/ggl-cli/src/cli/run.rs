@@ -8,6 +8,7 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use ggl_bench::BenchInput;
 use ggl_core::sampler::Method;
 use ggl_core::scan::ScanMode;
+use ggl_core::surface::PoissonBoundary;
 use ggl_core::synth::Category;
 
 use crate::cli::shared::{ExtrasArgs, FrameArg, MeshArgs, ModelArgs, SamplerArgs};
@@ -120,6 +121,10 @@ pub struct PoissonArgs {
     /// (across a thin part); 0 is Hoppe's minimum spanning tree alone.
     #[arg(long, default_value_t = 1.0)]
     pub poisson_off_plane_penalty: f32,
+    /// Poisson: the function at the box's faces: held at the outside value (dirichlet), or
+    /// free (neumann, where an open region's surface may run out to the box).
+    #[arg(long, value_enum, default_value_t = PoissonBoundary::Dirichlet)]
+    pub poisson_boundary: PoissonBoundary,
     /// Poisson: remove the vertices whose point density is below this quantile (0 keeps the
     /// whole watertight surface; 0.01-0.1 removes what the points do not support).
     #[arg(long, default_value_t = 0.0)]

@@ -20,6 +20,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         screening: args.poisson.poisson_screening,
         neighbors: args.poisson.poisson_neighbors,
         off_plane_penalty: args.poisson.poisson_off_plane_penalty,
+        boundary: args.poisson.poisson_boundary,
         trim_quantile: args.poisson.poisson_trim,
         use_input_normals: !args.poisson.poisson_estimate_normals,
         ..Default::default()

@@ -6,4 +6,4 @@ pub mod normals;
 mod poisson;
 mod poisson_level;
 
-pub use poisson::{PoissonConfig, PoissonReport, poisson_reconstruct};
+pub use poisson::{PoissonBoundary, PoissonConfig, PoissonReport, poisson_reconstruct};

@@ -21,6 +21,23 @@ use crate::shape::{PointCloud, TriMesh};
 use crate::surface::normals::{check_cloud, estimate_normals, knn_graph, orient_normals};
 use crate::surface::poisson_level::{Lattice, Samples, System};
 
+/// What the indicator function does at the faces of the box (PoissonRecon's `--bType`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum PoissonBoundary {
+    /// The faces are outside: the function is held there at the outside value (+1/2, the
+    /// samples being at 0 and the inside at -1/2; -1/2 when the normals point inward on the
+    /// whole). Where the points leave a region open (the underside of a table a scan does not
+    /// see), the surface closes it inside the box instead of running out to the box's faces.
+    #[default]
+    Dirichlet,
+    /// The function's normal derivative is zero at the faces (free values there): a surface
+    /// whose normals disagree in an open region may reach the box, where marching cubes caps
+    /// it with the box's faces.
+    Neumann,
+}
+
 /// The settings of [`poisson_reconstruct`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -48,6 +65,8 @@ pub struct PoissonConfig {
     /// vertices' densities (0 keeps the whole, watertight surface; Open3D users often take
     /// 0.01 to 0.1). Default 0.
     pub trim_quantile: Real,
+    /// What the function does at the box's faces. Default Dirichlet.
+    pub boundary: PoissonBoundary,
     /// The dense grid's depth before the band-limited ones. Default 5.
     pub coarse_depth: usize,
     /// Nodes within this many cells of a sample are solved at each finer depth. Default 3.
@@ -68,6 +87,7 @@ impl Default for PoissonConfig {
             off_plane_penalty: 1.0,
             use_input_normals: true,
             trim_quantile: 0.0,
+            boundary: PoissonBoundary::Dirichlet,
             coarse_depth: 5,
             band: 3,
             max_iterations: 200,
@@ -187,7 +207,10 @@ pub fn poisson_reconstruct(
             x = prolong(&x, lat.n);
             band_nodes(&lat, points, config.band)
         };
-        let it = system.solve(&mut x, &active, config.tolerance, config.max_iterations);
+        let mut it = system.solve(&mut x, &active, config.tolerance, config.max_iterations);
+        if d == coarse && config.boundary == PoissonBoundary::Dirichlet {
+            it += hold_faces_outside(&system, &mut x, config);
+        }
         levels.push((d, active.len(), it));
     }
     let fine = lattice(config.depth);
@@ -247,6 +270,32 @@ fn normalized(n: &[Vector3]) -> Result<Vec<Vector3>> {
             }
         })
         .collect()
+}
+
+/// Dirichlet boundary on the dense level, solved first with free faces (`x`): the faces take the
+/// outside value, +1/2 or -1/2 by the sign of the free solution's median there (which side the
+/// normals made outside), and the interior is solved again. The finer levels' bands stay
+/// inside the box's margin, so they keep the faces where this sets them. Returns the
+/// iterations made.
+fn hold_faces_outside(system: &System, x: &mut [Real], config: &PoissonConfig) -> usize {
+    let n = system.lattice.n;
+    let on_face = |c: usize| {
+        let (i, j, k) = (c % n, (c / n) % n, c / (n * n));
+        [i, j, k].iter().any(|&v| v == 0 || v == n - 1)
+    };
+    let mut faces: Vec<Real> = (0..x.len()).filter(|&c| on_face(c)).map(|c| x[c]).collect();
+    let mid = faces.len() / 2;
+    let (_, median, _) = faces.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    let outside = if *median < 0.0 { -0.5 } else { 0.5 };
+    let mut interior = Vec::with_capacity(x.len());
+    for (c, v) in x.iter_mut().enumerate() {
+        if on_face(c) {
+            *v = outside;
+        } else {
+            interior.push(c as u32);
+        }
+    }
+    system.solve(x, &interior, config.tolerance, config.max_iterations)
 }
 
 /// The mean of a node function over the nodes on the faces of its grid of `n^3` nodes.
