@@ -1,12 +1,12 @@
 """How well estimated normals are oriented: the share of points whose normal points the way
 the true surface's does, for ggl's orientation and for Open3D's, on the same scans.
 
-    python scripts/orientation_vs_truth.py SCANS_DIR MESHES_DIR [PENALTY ...]
+    GGL=target/release/ggl python scripts/orientation_vs_truth.py SCANS_DIR MESHES_DIR [PENALTY ...]
 
 SCANS_DIR holds scans `<id>.ply` (e.g. runs/bench/out/sparse/scans after `ggl bench`),
 MESHES_DIR the ground truth `<category>/<id>.ply` (the `ggl data synth` folder). For each
-scan: ggl's normals by `cargo run --release -p ggl-core --example orient_normals` at each
-off-plane PENALTY (default 0 and 1), Open3D 0.20's `estimate_normals(KNN 30)` and
+scan: ggl's normals by `ggl normals --off-plane-penalty PENALTY` at each PENALTY (default 0
+and 1), Open3D 0.20's `estimate_normals(KNN 30)` and
 `orient_normals_consistent_tangent_plane(30)`; the true normal of a point is that of the
 nearest triangle of the mesh. A whole flipped cloud counts as agreeing (Poisson flips an
 inward field). Prints one line per scan and the means. Needs open3d (see
@@ -39,9 +39,7 @@ def main():
     scans, meshes = sys.argv[1], sys.argv[2]
     penalties = sys.argv[3:] or ["0", "1"]
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "ggl-core", "--example",
-                    "orient_normals"], check=True)
-    tool = os.path.join("target", "release", "examples", "orient_normals")
+    ggl = os.environ.get("GGL", os.path.join("target", "release", "ggl"))
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for scan in sorted(glob.glob(os.path.join(scans, "*.ply"))):
@@ -52,7 +50,8 @@ def main():
             row = []
             for p in penalties:
                 out = os.path.join(tmp, f"{sid}-{p}.ply")
-                subprocess.run([tool, scan, out, "30", p], check=True, stdout=subprocess.DEVNULL)
+                subprocess.run([ggl, "normals", "--input", scan, "--output", out,
+                                "--off-plane-penalty", p], check=True, stdout=subprocess.DEVNULL)
                 ours = o3d.io.read_point_cloud(out)
                 assert np.allclose(np.asarray(ours.points), points, atol=1e-5)
                 row.append(agreement(np.asarray(ours.normals), truth))

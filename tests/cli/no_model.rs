@@ -1,11 +1,23 @@
 //! `ggl reconstruct` with the methods that need no learned model (screened Poisson, IGR and
 //! DiffCD fits), and the preset table in the help of the commands that sample.
 
+use std::path::{Path, PathBuf};
+
 use ggl_core::PointCloud;
 use ggl_core::io::{read_mesh, write_point_cloud};
 use ggl_core::math::Point3;
 
 use crate::{assert_clean_failure, ggl, repo_file, run, torus_scan};
+
+/// A grid of 400 points in the plane z = 0, written to `dir/flat.xyz`.
+fn flat_cloud(dir: &Path) -> PathBuf {
+    let flat = dir.join("flat.xyz");
+    let pts: Vec<Point3> = (0..400)
+        .map(|i| Point3::new((i % 20) as f32 * 0.05, (i / 20) as f32 * 0.05, 0.0))
+        .collect();
+    write_point_cloud(&flat, &PointCloud::new(pts, None).unwrap()).unwrap();
+    flat
+}
 
 /// `--sampler poisson` needs no model: a scan of the torus asset gives a closed torus-sized
 /// mesh; a cloud that lies in one plane is refused with the file's name and no output.
@@ -47,11 +59,7 @@ fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
     let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     assert_eq!(r["report"]["estimated_normals"], true);
 
-    let flat = dir.path().join("flat.xyz");
-    let pts: Vec<Point3> = (0..400)
-        .map(|i| Point3::new((i % 20) as f32 * 0.05, (i / 20) as f32 * 0.05, 0.0))
-        .collect();
-    write_point_cloud(&flat, &PointCloud::new(pts, None).unwrap()).unwrap();
+    let flat = flat_cloud(dir.path());
     let bad = dir.path().join("bad.ply");
     let refuse_flat = |sampler: &str| {
         let (out, _, stderr) = run(ggl()
@@ -128,4 +136,50 @@ fn help_lists_the_preset_table_of_each_command() {
             }
         }
     }
+}
+
+/// `ggl normals` writes the scan with unit normals that point out of the torus (its highest
+/// point's normal points up, and the rest follow); a flat cloud is refused with the file's
+/// name and nothing written.
+#[test]
+fn normals_of_a_torus_scan_point_outward_and_a_flat_cloud_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scan = torus_scan(dir.path());
+    let with = dir.path().join("with-normals.ply");
+    let normals = |input: &Path, output: &Path| {
+        run(ggl()
+            .args(["normals", "--input"])
+            .arg(input)
+            .arg("--output")
+            .arg(output))
+    };
+    let (out, stdout, stderr) = normals(&scan, &with);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("oriented normals"), "{stdout}");
+    let cloud = ggl_core::io::read_point_cloud(&with).unwrap();
+    let found = cloud.normals.as_ref().expect("normals written");
+    // The torus asset: the circle of radius 0.6 in the xz-plane, a tube of radius 0.25.
+    let outward = cloud
+        .points
+        .iter()
+        .zip(found)
+        .filter(|(p, n)| {
+            assert!(
+                (n.norm() - 1.0).abs() < 1e-4,
+                "normal of length {}",
+                n.norm()
+            );
+            let ring = ggl_core::math::Vector3::new(p.x, 0.0, p.z).normalize() * 0.6;
+            n.dot(&(p.coords - ring)) > 0.0
+        })
+        .count();
+    let share = outward as f32 / cloud.len() as f32;
+    assert!(share > 0.97, "{share} of the normals point outward");
+
+    let flat = flat_cloud(dir.path());
+    let bad = dir.path().join("bad.ply");
+    let (out, _, stderr) = normals(&flat, &bad);
+    assert_clean_failure(&out, &stderr, "flat.xyz");
+    assert!(stderr.contains("plane"), "{stderr}");
+    assert!(!bad.exists(), "nothing written for a refused cloud");
 }

@@ -151,6 +151,23 @@ pub struct PrepareArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct NormalsArgs {
+    /// The point cloud (PLY, XYZ, NPY, NPZ, OBJ); normals it carries are replaced.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// The cloud with its normals (PLY, XYZ or NPY).
+    #[arg(long)]
+    pub output: PathBuf,
+    /// Neighbours of each point for its normal and its orientation.
+    #[arg(long, default_value_t = 30)]
+    pub neighbors: usize,
+    /// Penalty on orienting a normal from a neighbour that lies off its tangent plane (across
+    /// a thin part); 0 is Hoppe's minimum spanning tree alone.
+    #[arg(long, default_value_t = 1.0)]
+    pub off_plane_penalty: f32,
+}
+
+#[derive(Debug, Args)]
 pub struct ScanArgs {
     /// The mesh to scan (PLY, OBJ), in any frame and scale.
     #[arg(long)]

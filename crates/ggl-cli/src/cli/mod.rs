@@ -9,7 +9,8 @@ mod train;
 use clap::{Parser, Subcommand};
 
 pub use data::{
-    EvalArgs, ImportFurnitureArgs, PrepareArgs, RenderArgs, ScanArgs, SignsArgs, SynthArgs,
+    EvalArgs, ImportFurnitureArgs, NormalsArgs, PrepareArgs, RenderArgs, ScanArgs, SignsArgs,
+    SynthArgs,
 };
 pub use run::{BenchArgs, DemoArgs, ReconstructArgs, SampleArgs};
 pub use train::{TrainPriorArgs, TrainRunArgs, TrainVaeArgs};
@@ -34,6 +35,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Simulate a sparse or incomplete range scan of a mesh.
     Scan(ScanArgs),
+    /// Estimate and orient the normals of a point cloud (as `--sampler poisson` does).
+    Normals(NormalsArgs),
     /// Reconstruct a complete surface from a point cloud with GG-Langevin (or a baseline).
     Reconstruct(ReconstructArgs),
     /// Reconstruct a held-out synthetic shape from an incomplete scan with the built-in model,

@@ -7,6 +7,7 @@ mod data_signs;
 mod data_synth;
 mod demo;
 mod eval;
+mod normals;
 pub mod reconstruct;
 mod reconstruct_igr;
 mod reconstruct_poisson;
@@ -33,6 +34,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Reconstruct(args) => reconstruct::run(&args),
         Command::Sample(args) => sample::run(&args),
         Command::Scan(args) => scan::run(&args),
+        Command::Normals(args) => normals::run(&args),
         Command::Train(TrainCommand::Vae(args)) => train::vae(&args),
         Command::Train(TrainCommand::Prior(args)) => train::prior(&args),
     }

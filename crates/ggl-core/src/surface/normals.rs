@@ -148,6 +148,22 @@ pub fn orient_normals(
     }
 }
 
+/// Normals for a bare cloud, as screened Poisson makes them: checked ([`check_cloud`]),
+/// estimated over each point's `neighbors` nearest ([`estimate_normals`]) and oriented
+/// ([`orient_normals`] with `off_plane_penalty`), the whole pointing outward from the cloud's
+/// highest point up.
+pub fn oriented_normals(
+    points: &[Point3],
+    neighbors: usize,
+    off_plane_penalty: Real,
+) -> Result<Vec<Vector3>> {
+    check_cloud(points, neighbors + 1)?;
+    let graph = knn_graph(points, neighbors)?;
+    let mut normals = estimate_normals(points, &graph);
+    orient_normals(points, &mut normals, &graph, off_plane_penalty);
+    Ok(normals)
+}
+
 /// A weight with a total order, for the spanning tree's heap.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct OrderedWeight(Real);
