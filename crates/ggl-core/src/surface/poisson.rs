@@ -279,17 +279,16 @@ fn normalized(n: &[Vector3]) -> Result<Vec<Vector3>> {
 /// iterations made.
 fn hold_faces_outside(system: &System, x: &mut [Real], config: &PoissonConfig) -> usize {
     let n = system.lattice.n;
-    let on_face = |c: usize| {
-        let (i, j, k) = (c % n, (c / n) % n, c / (n * n));
-        [i, j, k].iter().any(|&v| v == 0 || v == n - 1)
-    };
-    let mut faces: Vec<Real> = (0..x.len()).filter(|&c| on_face(c)).map(|c| x[c]).collect();
+    let mut faces: Vec<Real> = (0..x.len())
+        .filter(|&c| on_face(c, n))
+        .map(|c| x[c])
+        .collect();
     let mid = faces.len() / 2;
     let (_, median, _) = faces.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
     let outside = if *median < 0.0 { -0.5 } else { 0.5 };
     let mut interior = Vec::with_capacity(x.len());
     for (c, v) in x.iter_mut().enumerate() {
-        if on_face(c) {
+        if on_face(c, n) {
             *v = outside;
         } else {
             interior.push(c as u32);
@@ -301,17 +300,19 @@ fn hold_faces_outside(system: &System, x: &mut [Real], config: &PoissonConfig) -
 /// The mean of a node function over the nodes on the faces of its grid of `n^3` nodes.
 fn border_mean(x: &[Real], n: usize) -> f64 {
     let (mut sum, mut count) = (0f64, 0usize);
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                if [i, j, k].iter().any(|&v| v == 0 || v == n - 1) {
-                    sum += x[(k * n + j) * n + i] as f64;
-                    count += 1;
-                }
-            }
+    for (c, &v) in x.iter().enumerate() {
+        if on_face(c, n) {
+            sum += v as f64;
+            count += 1;
         }
     }
     sum / count.max(1) as f64
+}
+
+/// Whether node `c` of a grid of `n^3` nodes lies on one of the grid's faces.
+fn on_face(c: usize, n: usize) -> bool {
+    let (i, j, k) = (c % n, (c / n) % n, c / (n * n));
+    [i, j, k].iter().any(|&v| v == 0 || v == n - 1)
 }
 
 fn bounds(points: &[Point3]) -> (Point3, Point3) {

@@ -227,6 +227,14 @@ const OUTSIDE: u32 = u32::MAX;
 /// A stencil neighbour off the grid (no term at all).
 const OFF_GRID: u32 = u32::MAX - 1;
 
+/// The slot of grid node `c` among the sorted `active` nodes, or [`OUTSIDE`].
+fn slot_of(active: &[u32], c: usize) -> u32 {
+    match active.binary_search(&(c as u32)) {
+        Ok(a) => a as u32,
+        Err(_) => OUTSIDE,
+    }
+}
+
 /// The active nodes of a solve as slots `0..m` (in grid order), each with the slots of its six
 /// grid neighbours (-x, +x, -y, +y, -z, +z).
 struct ActiveNodes<'a> {
@@ -238,10 +246,7 @@ impl<'a> ActiveNodes<'a> {
     fn new(lattice: &Lattice, active: &'a [u32]) -> Self {
         let n = lattice.n;
         let nn = n * n;
-        let slot = |c: usize| match active.binary_search(&(c as u32)) {
-            Ok(a) => a as u32,
-            Err(_) => OUTSIDE,
-        };
+        let slot = |c: usize| slot_of(active, c);
         let neighbours = active
             .par_iter()
             .with_min_len(4096)
@@ -273,12 +278,7 @@ impl<'a> ActiveNodes<'a> {
     fn screen_slots(&self, screen: &[([(usize, Real); 8], Real)]) -> Vec<[u32; 8]> {
         screen
             .par_iter()
-            .map(|(corners, _)| {
-                corners.map(|(c, _)| match self.active.binary_search(&(c as u32)) {
-                    Ok(a) => a as u32,
-                    Err(_) => OUTSIDE,
-                })
-            })
+            .map(|(corners, _)| corners.map(|(c, _)| slot_of(self.active, c)))
             .collect()
     }
 
