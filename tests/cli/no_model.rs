@@ -106,10 +106,17 @@ fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
     assert_eq!(r["settings"]["steps"], 20);
     assert_eq!(r["settings"]["net"]["width"], 32);
     assert_eq!(r["settings"]["surface_to_scan"], 0.0);
+    // IGR's normal term on estimated normals unless told otherwise; DiffCD's on the input's.
+    assert_eq!(r["settings"]["normals"], "estimate");
+    let from = r["report"]["normals"].as_str().unwrap();
+    assert!(from == "estimated" || from == "input", "{from}");
+    let (_, r) = fit("igr", &["--igr-normals", "off"]);
+    assert_eq!(r["report"]["normals"], "none");
     refuse_flat("igr");
     let (stdout, r) = fit("diffcd", &["--diffcd-weight", "0.5"]);
     assert!(stdout.contains("DiffCD fit"), "{stdout}");
     assert_eq!(r["settings"]["surface_to_scan"], 0.5);
+    assert_eq!(r["settings"]["normals"], "input");
     let traced = r["report"]["surface_to_scan"].as_array().unwrap();
     assert!(!traced.is_empty() && traced.iter().all(|d| d.as_f64().unwrap() >= 0.0));
     refuse_flat("diffcd");

@@ -6,7 +6,9 @@ use ggl_core::PointCloud;
 use ggl_core::math::Point3;
 use ggl_core::sampling::sample_surface;
 use ggl_model::device::{autodiff_device, default_device};
-use ggl_model::fit::{IgrFitConfig, SdfNet, SdfNetConfig, fit_igr, mesh_net, reconstruct_igr};
+use ggl_model::fit::{
+    FitNormals, IgrFitConfig, SdfNet, SdfNetConfig, fit_igr, mesh_net, reconstruct_igr,
+};
 
 /// A small network with softer kinks than IGR's (beta 10), so that difference quotients are
 /// derivatives.
@@ -222,8 +224,10 @@ fn diffcd_keeps_the_surface_nearer_the_points_than_igr() {
     let cloud = sample_surface(&sphere, 4000, &mut ggl_core::rng::seeded(2)).unwrap();
     let upper: Vec<Point3> = cloud.points.into_iter().filter(|p| p.z > 0.0).collect();
     let cloud = PointCloud::new(upper, None).unwrap();
+    // Both on the bare points: the comparison is of the losses, not of the normals.
     let igr = IgrFitConfig {
         uniform_fraction: 0.5,
+        normals: FitNormals::Input,
         ..small_fit()
     };
     let diffcd = IgrFitConfig {
@@ -256,4 +260,104 @@ fn diffcd_keeps_the_surface_nearer_the_points_than_igr() {
         diffcd_d < 0.8 * igr_d,
         "DiffCD {diffcd_d} against IGR {igr_d}"
     );
+}
+
+/// The points of a sphere of radius 0.6, with their outward normals.
+fn sphere_cloud(n: usize, seed: u64) -> PointCloud {
+    let field = |q: &[Point3]| -> Vec<f32> { q.iter().map(|p| p.coords.norm() - 0.6).collect() };
+    let (sphere, _) = ggl_core::marching_cubes::extract_dense(
+        &ggl_core::marching_cubes::GridSpec::cube(40),
+        &field,
+    )
+    .unwrap();
+    let cloud = sample_surface(&sphere, n, &mut ggl_core::rng::seeded(seed)).unwrap();
+    let normals = cloud.points.iter().map(|p| p.coords.normalize()).collect();
+    PointCloud::new(cloud.points, Some(normals)).unwrap()
+}
+
+/// Where the normal term's normals come from: estimated for a bare cloud by default (and then
+/// oriented outward, so that the fitted gradient at the points points out of the sphere), the
+/// cloud's own when it has them, none when they are off or, for `Input`, absent.
+#[test]
+fn igr_estimates_normals_for_a_bare_cloud_and_uses_the_clouds_own() {
+    let with = sphere_cloud(1500, 3);
+    let bare = PointCloud::new(with.points.clone(), None).unwrap();
+    let cfg = IgrFitConfig {
+        steps: 60,
+        ..small_fit()
+    };
+    let fit = |cloud: &PointCloud, normals: FitNormals| {
+        let cfg = IgrFitConfig {
+            normals,
+            ..cfg.clone()
+        };
+        fit_igr(cloud, &cfg, &autodiff_device(), &mut |_, _| {}).unwrap()
+    };
+    assert_eq!(fit(&bare, FitNormals::Estimate).1.normals, "estimated");
+    assert_eq!(fit(&with, FitNormals::Estimate).1.normals, "input");
+    assert_eq!(fit(&with, FitNormals::Input).1.normals, "input");
+    assert_eq!(fit(&bare, FitNormals::Input).1.normals, "none");
+    assert_eq!(fit(&with, FitNormals::Off).1.normals, "none");
+    // The estimated normals are oriented as the true ones: the fit on them ends near the fit
+    // on the true normals, far from the fit on the true normals turned inward.
+    let inward = PointCloud::new(
+        with.points.clone(),
+        Some(with.normals.as_ref().unwrap().iter().map(|n| -n).collect()),
+    )
+    .unwrap();
+    let last = |cloud: &PointCloud, normals| fit(cloud, normals).1.trace.last().unwrap().1;
+    let (estimated, truth, flipped) = (
+        last(&bare, FitNormals::Estimate),
+        last(&with, FitNormals::Input),
+        last(&inward, FitNormals::Input),
+    );
+    eprintln!("final loss: estimated normals {estimated}, true {truth}, true inward {flipped}");
+    assert!(
+        (estimated - truth).abs() < 0.2 * (flipped - truth),
+        "estimated {estimated}, true {truth}, inward {flipped}"
+    );
+}
+
+/// A step's points split over threads give the step of one thread, to rounding: the same
+/// losses along the fit and the same field at the end.
+#[test]
+fn an_igr_fit_on_two_threads_matches_the_fit_on_one() {
+    let cloud = PointCloud::new(sphere_cloud(1200, 5).points, None).unwrap();
+    let run = |shards: usize| {
+        let cfg = IgrFitConfig {
+            steps: 40,
+            shards,
+            surface_to_scan: 1.0,
+            mu: 0.1,
+            ..small_fit()
+        };
+        fit_igr(&cloud, &cfg, &autodiff_device(), &mut |_, _| {}).unwrap()
+    };
+    let ((one, r1), (two, r2)) = (run(1), run(2));
+    for (a, b) in r1.trace.iter().zip(&r2.trace) {
+        assert_eq!(a.0, b.0);
+        assert!(
+            (a.1 - b.1).abs() < 1e-4 * a.1.abs().max(1.0),
+            "{a:?} against {b:?}"
+        );
+    }
+    for (a, b) in r1.surface_to_scan.iter().zip(&r2.surface_to_scan) {
+        assert!((a - b).abs() < 1e-4, "surface-to-scan {a} against {b}");
+    }
+    let probe: Vec<Point3> = (0..64)
+        .map(|i| {
+            let t = i as f32 * 0.37;
+            Point3::new(t.sin(), t.cos(), (3.0 * t).sin()) * 0.7
+        })
+        .collect();
+    let (fa, fb) = (
+        one.evaluate(&probe, &default_device()),
+        two.evaluate(&probe, &default_device()),
+    );
+    let worst = fa
+        .iter()
+        .zip(&fb)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "largest difference in f {worst}");
 }

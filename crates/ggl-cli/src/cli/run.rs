@@ -10,6 +10,7 @@ use ggl_core::sampler::Method;
 use ggl_core::scan::ScanMode;
 use ggl_core::surface::PoissonBoundary;
 use ggl_core::synth::Category;
+use ggl_model::fit::FitNormals;
 
 use crate::cli::shared::{ExtrasArgs, FrameArg, MeshArgs, ModelArgs, SamplerArgs};
 
@@ -95,9 +96,19 @@ pub struct FitArgs {
     /// IGR: cloud points per step (IGR's paper: 16384).
     #[arg(long, default_value_t = 1024)]
     pub igr_points: usize,
-    /// IGR: steps over which the learning rate halves (IGR's paper: 2000).
-    #[arg(long, default_value_t = 2000)]
-    pub igr_half_life: usize,
+    /// IGR and DiffCD: steps over which the learning rate halves (IGR's paper: 2000; default
+    /// 250 for igr, 2000 for diffcd).
+    #[arg(long)]
+    pub igr_half_life: Option<usize>,
+    /// IGR: radius of the sphere the network starts as, in the frame where the points fill
+    /// the unit sphere (IGR's geometric initialisation).
+    #[arg(long, default_value_t = 0.5)]
+    pub igr_radius: f32,
+    /// IGR and DiffCD: the normals of the fit's normal term: the input's, else estimated from
+    /// the points and oriented as for Poisson (estimate, IGR's default); the input's only
+    /// (input, DiffCD's default); none (off).
+    #[arg(long, value_enum)]
+    pub igr_normals: Option<FitNormals>,
     /// DiffCD: weight of the surface-to-points half of the Chamfer distance (the other half,
     /// IGR's |f| at the points, has weight 1).
     #[arg(long, default_value_t = 1.0)]

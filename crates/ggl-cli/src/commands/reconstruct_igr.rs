@@ -30,14 +30,16 @@ pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
             // The point enters again at the middle, as in IGR.
             skip: fit.igr_layers / 2,
             seed: args.seed,
+            radius: fit.igr_radius,
             ..Default::default()
         },
         steps: args.settings.steps.unwrap_or(d.steps),
         lr: args.settings.lr.map_or(d.lr, f64::from),
         lambda: args.settings.lambda.unwrap_or(d.lambda),
         points: fit.igr_points,
-        lr_half_life: fit.igr_half_life,
+        lr_half_life: fit.igr_half_life.unwrap_or(d.lr_half_life),
         mu: args.mu,
+        normals: fit.igr_normals.unwrap_or(d.normals),
         seed: args.seed,
         ..d
     }
@@ -71,13 +73,14 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     let total = started.elapsed().as_secs_f64();
     write_fit_report(args, cloud.len(), &cfg, &report, &mesh, total)?;
     println!(
-        "wrote {} ({} vertices, {} triangles) in {:.1} s: {name} fit {:.1} s ({} steps), meshing {:.1} s",
+        "wrote {} ({} vertices, {} triangles) in {:.1} s: {name} fit {:.1} s ({} steps, normals: {}), meshing {:.1} s",
         args.output.display(),
         mesh.vertices.len(),
         mesh.triangles.len(),
         total,
         report.fit_s,
         report.steps,
+        report.normals,
         report.mesh_s
     );
     Ok(ExitCode::SUCCESS)

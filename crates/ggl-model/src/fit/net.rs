@@ -9,6 +9,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::math::{Point3, Real};
 use ggl_core::rng::seeded;
 use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::{ModelError, Result};
@@ -206,19 +207,19 @@ impl SdfNet {
         net
     }
 
-    /// `f` at `points`, in batches (no gradient).
+    /// `f` at `points`, in batches spread over the threads (no gradient).
     pub fn evaluate(&self, points: &[Point3], device: &Device) -> Vec<Real> {
-        let mut out = Vec::with_capacity(points.len());
-        for chunk in points.chunks(16_384) {
-            let flat: Vec<f32> = chunk.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-            let x = Tensor::<2>::from_data(TensorData::new(flat, [chunk.len(), 3]), device);
-            out.extend(
+        points
+            .par_chunks(16_384)
+            .map(|chunk| {
+                let flat: Vec<f32> = chunk.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+                let x = Tensor::<2>::from_data(TensorData::new(flat, [chunk.len(), 3]), device);
                 self.forward(x)
                     .into_data()
                     .try_to_vec::<f32>()
-                    .unwrap_or_else(|_| vec![Real::NAN; chunk.len()]),
-            );
-        }
-        out
+                    .unwrap_or_else(|_| vec![Real::NAN; chunk.len()])
+            })
+            .collect::<Vec<_>>()
+            .concat()
     }
 }

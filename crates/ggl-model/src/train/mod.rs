@@ -7,7 +7,7 @@ pub mod log;
 mod prior;
 mod prior_eval;
 mod schedule;
-mod session;
+pub(crate) mod session;
 mod vae;
 
 pub use prior::{TrainPriorConfig, train_prior};
