@@ -253,8 +253,27 @@ fn a_grid_models_weights_start_the_same_model_with_a_finer_grid() {
 /// burn's random stream is one for the process: models built with `build_seeded` on several
 /// threads at once get the weights each seed gives alone. (With `Device::seed` followed by
 /// `Vae::new`, each model's lazily drawn parameters took turns on the stream with the others'.)
+///
+/// The harness's other tests build models too, and a lazily drawn parameter outside
+/// `build_seeded` takes from the stream unheld; so the check runs in a child process of this
+/// test binary that runs this test alone.
 #[test]
 fn models_seeded_on_several_threads_at_once_get_the_weights_of_their_seed() {
+    const NAME: &str = "init_and_persistence::models_seeded_on_several_threads_at_once_get_the_weights_of_their_seed";
+    if std::env::var_os("GGL_SEEDING_ALONE").is_none() {
+        let out = std::process::Command::new(std::env::current_exe().unwrap())
+            .args(["--exact", NAME, "--test-threads=1"])
+            .env("GGL_SEEDING_ALONE", "1")
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success() && stdout.contains("1 passed"),
+            "{stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        return;
+    }
     use burn::module::{Module, ModuleVisitor, Param};
     use ggl_model::seeding::build_seeded;
     /// Every float parameter's values, in the module's order.

@@ -36,7 +36,9 @@ pub fn seeded_stream(device: &Device, seed: u64) -> SeededStream {
 
 /// Make a module with `build` and draw every parameter it has not drawn yet, in the
 /// module's own order, all from the stream seeded with `seed`: the same weights for the same
-/// seed whatever other threads do. `build` may itself use the parameters (a first forward
+/// seed whatever other threads draw through [`seeded_stream`] or `build_seeded` (a draw made
+/// without them, such as a lazy parameter of a module made with a plain `new`, still takes
+/// from the stream unheld). `build` may itself use the parameters (a first forward
 /// pass fixes them in forward order); those are not drawn again.
 pub fn build_seeded<M: Module>(device: &Device, seed: u64, build: impl FnOnce() -> M) -> M {
     let _stream = seeded_stream(device, seed);
