@@ -112,6 +112,10 @@ fn poisson_reconstructs_a_scan_without_a_model_and_refuses_a_flat_cloud() {
     assert!(from == "estimated" || from == "input", "{from}");
     let (_, r) = fit("igr", &["--igr-normals", "off"]);
     assert_eq!(r["report"]["normals"], "none");
+    // A normal term of weight 0 is no normal term.
+    let (_, r) = fit("igr", &["--igr-tau", "0"]);
+    assert_eq!(r["settings"]["tau"], 0.0);
+    assert_eq!(r["report"]["normals"], "none");
     refuse_flat("igr");
     let (stdout, r) = fit("diffcd", &["--diffcd-weight", "0.5"]);
     assert!(stdout.contains("DiffCD fit"), "{stdout}");

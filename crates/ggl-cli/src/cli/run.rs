@@ -109,6 +109,9 @@ pub struct FitArgs {
     /// (input, DiffCD's default); none (off).
     #[arg(long, value_enum)]
     pub igr_normals: Option<FitNormals>,
+    /// IGR and DiffCD: weight tau of the normal term (IGR's paper: 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub igr_tau: f32,
     /// DiffCD: weight of the surface-to-points half of the Chamfer distance (the other half,
     /// IGR's |f| at the points, has weight 1).
     #[arg(long, default_value_t = 1.0)]

@@ -40,6 +40,7 @@ pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
         lr_half_life: fit.igr_half_life.unwrap_or(d.lr_half_life),
         mu: args.mu,
         normals: fit.igr_normals.unwrap_or(d.normals),
+        tau: fit.igr_tau,
         seed: args.seed,
         ..d
     }
