@@ -26,6 +26,10 @@
 # folder, CONFIG and SAVED folder: the fine-grid run of MODELS.md is
 #   RUN=runs/long/vae-fine CONFIG=configs/long-vae-fine.json SAVED=training/vae-fine \
 #     nohup scripts/train_long.sh train > runs/long/train-fine.log 2>&1 &
+# PRIOR_CONFIG and FINAL name the prior's config and the folder of the pair; the 16^3 run's
+# prior reads its 4096 cells as 64 tokens of 4^3 cells:
+#   RUN=runs/long/vae16 PRIOR_CONFIG=configs/long-prior16.json FINAL=runs/long/final16 \
+#     scripts/train_long.sh prior
 set -euo pipefail
 GGL=${GGL:-target/release/ggl}
 WORK=${WORK:-runs/long}
@@ -130,7 +134,7 @@ train() {
 }
 
 PRIOR_CONFIG=${PRIOR_CONFIG:-configs/long-prior.json}
-FINAL="$WORK/final"
+FINAL=${FINAL:-$WORK/final}
 BUILT_IN=${BUILT_IN:-crates/ggl-model/models/default}
 
 prior() {

@@ -6,7 +6,9 @@ use ggl_core::synth::Category;
 use ggl_model::denoiser::patches::{from_patches, to_patches};
 use ggl_model::denoiser::{Denoiser, DenoiserConfig};
 use ggl_model::run::save_run;
-use ggl_model::train::{SigmaLossConfig, prior_sigma_losses, train_prior, train_vae};
+use ggl_model::train::{
+    SigmaLossConfig, TrainPriorConfig, prior_sigma_losses, train_prior, train_vae,
+};
 use ggl_model::vae::{GridConfig, VaeConfig};
 
 use crate::common::{prepared_shapes, tiny_denoiser, tiny_prior_train, tiny_train};
@@ -154,4 +156,45 @@ fn the_loss_per_sigma_of_an_untrained_prior_is_the_preconditioning_alone() {
     assert!(at_one.eps_mse.is_finite() && at_one.eps_mse > 0.0);
     let again = prior_sigma_losses(&vae, &prior, &data, &config, &ad).unwrap();
     assert_eq!(after, again, "same seed, same measurement");
+}
+
+/// The grid VAE takes no query tokens, so its prior encodes shapes from fewer input points
+/// than the grid has cells (as a 16^3 grid's 4096 cells from 1024 points).
+#[test]
+fn a_grid_prior_encodes_from_fewer_points_than_the_grid_has_cells() {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    prepared_shapes(&data, Category::Chair, 2);
+    let ad = Device::flex().autodiff();
+    let vae = dir.path().join("vae");
+    let vc = small_grid_vae();
+    train_vae(&data, &vae, &vc, &tiny_train(1), false, &ad, &mut |_| {}).unwrap();
+    let dc = DenoiserConfig {
+        tokens: vc.tokens,
+        channels: vc.channels,
+        positions: true,
+        patch: 2,
+        ..tiny_denoiser()
+    };
+    let points = vc.tokens / 2;
+    let train = TrainPriorConfig {
+        input_points: points,
+        ..tiny_prior_train(1)
+    };
+    let prior = dir.path().join("prior");
+    train_prior(&vae, &data, &prior, &dc, &train, false, &ad, &mut |_| {}).unwrap();
+    let config = SigmaLossConfig {
+        sigmas: vec![1.0],
+        draws: 1,
+        input_points: points,
+        ..Default::default()
+    };
+    let losses = prior_sigma_losses(&vae, &prior, &data, &config, &ad).unwrap();
+    assert!(
+        losses[0].eps_mse.is_finite() && losses[0].eps_mse > 0.0,
+        "{losses:?}"
+    );
 }

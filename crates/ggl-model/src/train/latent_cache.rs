@@ -36,13 +36,15 @@ impl LatentCache {
         let entries: Vec<(usize, usize)> = (0..set.samples.len())
             .flat_map(|i| (0..encodings.max(1)).map(move |j| (i, j)))
             .collect();
+        // The VecSet's farthest-point query tokens; the grid VAE takes none.
+        let tokens = vc.query_tokens();
         let (mut mean, mut std, mut class) = (Vec::new(), Vec::new(), Vec::new());
         for chunk in entries.chunks(16) {
             let (mut input, mut queries) = (Vec::new(), Vec::new());
             for &(i, j) in chunk {
                 let mut rng = seeded(derive_seed(seed, &format!("prior-encoding-{i}-{j}")));
                 let pts = draw_input(&set.samples[i], &cfg, false, &mut rng);
-                queries.extend(fps_queries(&pts, vc.tokens)?);
+                queries.extend(fps_queries(&pts, tokens)?);
                 input.extend(pts.iter().flat_map(|p| [p.x, p.y, p.z]));
                 class.push(set.class_of[i] as i64);
             }
@@ -50,7 +52,7 @@ impl LatentCache {
             let t3 = |v: Vec<f32>, k: usize| {
                 Tensor::<3>::from_data(TensorData::new(v, [n, k, 3]), device)
             };
-            let post = vae.encode(t3(input, input_points), t3(queries, vc.tokens));
+            let post = vae.encode(t3(input, input_points), t3(queries, tokens));
             let vec = |t: Tensor<3>| {
                 t.into_data()
                     .try_to_vec::<f32>()
