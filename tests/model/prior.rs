@@ -1,6 +1,8 @@
 //! The prior over grid latents: patches of cells as transformer tokens, and its loss per
 //! noise level.
 
+use std::path::{Path, PathBuf};
+
 use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::synth::Category;
 use ggl_model::denoiser::patches::{from_patches, to_patches};
@@ -96,6 +98,34 @@ fn small_grid_vae() -> VaeConfig {
     }
 }
 
+/// Two prepared chairs in `dir/data`, the small grid VAE trained `steps` steps on them in
+/// `dir/vae`, and a patched prior's config for its latent.
+fn trained_grid_vae(dir: &Path, steps: usize) -> (PathBuf, PathBuf, VaeConfig, DenoiserConfig) {
+    let data = dir.join("data");
+    prepared_shapes(&data, Category::Chair, 2);
+    let vae = dir.join("vae");
+    let vc = small_grid_vae();
+    let ad = Device::flex().autodiff();
+    train_vae(
+        &data,
+        &vae,
+        &vc,
+        &tiny_train(steps),
+        false,
+        &ad,
+        &mut |_| {},
+    )
+    .unwrap();
+    let dc = DenoiserConfig {
+        tokens: vc.tokens,
+        channels: vc.channels,
+        positions: true,
+        patch: 2,
+        ..tiny_denoiser()
+    };
+    (data, vae, vc, dc)
+}
+
 /// An untrained denoiser (its output layer starts at zero) predicts the noise by its
 /// preconditioning alone, which the measurement reports as the untrained error.
 #[test]
@@ -104,19 +134,8 @@ fn the_loss_per_sigma_of_an_untrained_prior_is_the_preconditioning_alone() {
         .lock()
         .unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("data");
-    prepared_shapes(&data, Category::Chair, 2);
+    let (data, vae, _, dc) = trained_grid_vae(dir.path(), 2);
     let ad = Device::flex().autodiff();
-    let vae = dir.path().join("vae");
-    let vc = small_grid_vae();
-    train_vae(&data, &vae, &vc, &tiny_train(2), false, &ad, &mut |_| {}).unwrap();
-    let dc = DenoiserConfig {
-        tokens: vc.tokens,
-        channels: vc.channels,
-        positions: true,
-        patch: 2,
-        ..tiny_denoiser()
-    };
     let config = SigmaLossConfig {
         sigmas: vec![0.05, 1.0],
         draws: 2,
@@ -166,19 +185,8 @@ fn a_grid_prior_encodes_from_fewer_points_than_the_grid_has_cells() {
         .lock()
         .unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("data");
-    prepared_shapes(&data, Category::Chair, 2);
+    let (data, vae, vc, dc) = trained_grid_vae(dir.path(), 1);
     let ad = Device::flex().autodiff();
-    let vae = dir.path().join("vae");
-    let vc = small_grid_vae();
-    train_vae(&data, &vae, &vc, &tiny_train(1), false, &ad, &mut |_| {}).unwrap();
-    let dc = DenoiserConfig {
-        tokens: vc.tokens,
-        channels: vc.channels,
-        positions: true,
-        patch: 2,
-        ..tiny_denoiser()
-    };
     let points = vc.tokens / 2;
     let train = TrainPriorConfig {
         input_points: points,
