@@ -377,8 +377,8 @@ fn igr_loss_in_parts_check(config: &VaeConfig, amplify: f32) {
 }
 
 /// The feature grid computed at only the cells the queries read gives the distances, spatial
-/// gradients and latent gradients of the full grid, for a batch of two latents and queries
-/// in one corner of the box and on its faces.
+/// gradients, latent gradients and weight gradients (what training differentiates) of the full
+/// grid, for a batch of two latents and queries in one corner of the box and on its faces.
 #[test]
 fn grid_at_the_queries_cells_matches_the_full_grid() {
     use ggl_model::vae::DecoderTokens;
@@ -416,12 +416,25 @@ fn grid_at_the_queries_cells_matches_the_full_grid() {
         let f = model.sdf(&tokens, queries.clone());
         let (_, g) = model.sdf_with_gradient(&tokens, queries);
         let loss = f.clone().abs().sum() + g.clone().powi_scalar(2).sum();
-        let gz = x.grad(&loss.backward()).unwrap();
+        let grads = loss.backward();
+        let gz = x.grad(&grads).unwrap();
         let flat = |t: Tensor<3>| t.into_data().try_to_vec::<f32>().unwrap();
-        (cells, vals(f), flat(g), flat(gz))
+        /// Every float parameter's gradient, in the module's order.
+        struct WeightGrads<'a>(&'a burn::tensor::Gradients, Vec<f32>);
+        impl burn::module::ModuleVisitor for WeightGrads<'_> {
+            fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {
+                if let Some(g) = param.val().grad(self.0) {
+                    self.1.extend(g.into_data().try_to_vec::<f32>().unwrap());
+                }
+            }
+        }
+        let mut gw = WeightGrads(&grads, Vec::new());
+        burn::module::Module::visit(&model, &mut gw);
+        (cells, vals(f), flat(g), flat(gz), gw.1)
     };
-    let (full_cells, f, g, gz) = run(false);
-    let (cells, fs, gs, gzs) = run(true);
+    let (full_cells, f, g, gz, gw) = run(false);
+    let (cells, fs, gs, gzs, gws) = run(true);
+    assert_eq!(gw.len(), gws.len(), "the same weights get gradients");
     assert_eq!(full_cells, 2 * 8 * 8 * 8);
     assert!(
         cells < full_cells / 2,
@@ -431,6 +444,7 @@ fn grid_at_the_queries_cells_matches_the_full_grid() {
         ("sdf", &f, &fs),
         ("spatial gradient", &g, &gs),
         ("dL/dz", &gz, &gzs),
+        ("dL/dweights", &gw, &gws),
     ] {
         let scale = a.iter().fold(0.0f32, |m, v| m.max(v.abs()));
         assert!(scale > 1e-4, "{what} is trivially small");

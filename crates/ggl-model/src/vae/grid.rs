@@ -255,22 +255,24 @@ impl GridVae {
     }
 
     /// The feature grid of latents `z` `[B, cells^3, C]` at only the cells that the
-    /// `queries` (`[B, N, 3]` each) interpolate from: the last convolution, which costs most
-    /// of the decoder's latent part, runs as one product over those cells' neighbourhoods,
-    /// gathered from the upsampled volume. The features equal [`Self::decode_grid`]'s at
-    /// those cells up to rounding, and so do the signed distances at the queries and their
+    /// `queries` (`[B, N, 3]` each) interpolate from. Each of the decoder's three latent
+    /// layers runs as one matrix product over just the cells the next one reads: the last
+    /// convolution over the 3x3x3 neighbourhoods of the queries' cells, the upsampling
+    /// (a 2x2x2 transposed convolution of stride 2, so each coarse cell alone gives its 8 fine
+    /// cells) at the parents of those neighbourhoods, and the first convolution at the
+    /// parents' neighbourhoods in `z`. The features equal [`Self::decode_grid`]'s at those
+    /// cells up to rounding, and so do the signed distances at the queries and their
     /// gradients. A model with the finer grid gets the full grid.
     pub fn decode_grid_at(&self, z: Tensor<3>, queries: &[&Tensor<3>]) -> FeatureGrid {
         if self.fine_upsample.is_some() {
             return self.decode_grid(z);
         }
-        let [b, _, _] = z.dims();
+        let [b, _, c_lat] = z.dims();
         let device = z.device();
-        let s = 2 * self.cells;
+        let r = self.cells;
+        let s = 2 * r;
         let s3 = s * s * s;
-        let v = relu(self.from_latent.forward(tokens_to_volume(z, self.cells)));
-        let up = relu(self.upsample.forward(v));
-        // The cells the queries' trilinear corners fall on, in the full layout's order.
+        // The fine cells the queries' trilinear corners fall on, in the full layout's order.
         let mut index = vec![-1i64; b * s3];
         for x in queries {
             let [_, n, _] = x.dims();
@@ -285,44 +287,68 @@ impl GridVae {
                 cells.push(row);
             }
         }
-        // Each cell's 3x3x3 neighbourhood as rows of the volume, a zero row past the end for
-        // the padding; the kernel's offsets in the weight's (d, h, w) order.
-        let zero_row = (b * s3) as i64;
-        let mut gather = Vec::with_capacity(27 * cells.len());
+        // The coarse cells whose upsampling gives those cells' neighbourhoods.
+        let mut parent_slot = vec![-1i64; b * r * r * r];
+        let mut parents = Vec::new();
+        let mut fine_rows = Vec::with_capacity(27 * cells.len());
         for &row in &cells {
-            let (base, cell) = (row - row % s3, row % s3);
-            let (i, j, k) = (cell / (s * s), cell / s % s, cell % s);
-            for di in 0..3 {
-                for dj in 0..3 {
-                    for dk in 0..3 {
-                        let (a, bb, c) = (i + di, j + dj, k + dk);
-                        gather.push(
-                            if (1..=s).contains(&a) && (1..=s).contains(&bb) && (1..=s).contains(&c)
-                            {
-                                (base + ((a - 1) * s + bb - 1) * s + c - 1) as i64
-                            } else {
-                                zero_row
-                            },
-                        );
-                    }
+            neighbourhood(row, s, |cell| {
+                let Some((base, [a, bb, c])) = cell else {
+                    fine_rows.push(-1);
+                    return;
+                };
+                let parent = base / 8 + ((a / 2) * r + bb / 2) * r + c / 2;
+                if parent_slot[parent] < 0 {
+                    parent_slot[parent] = parents.len() as i64;
+                    parents.push(parent);
                 }
-            }
+                let offset = ((a % 2) * 2 + bb % 2) * 2 + c % 2;
+                fine_rows.push(parent_slot[parent] * 8 + offset as i64);
+            });
         }
-        let k = cells.len();
-        let rows = rows_of(up);
-        let f_in = rows.dims()[1];
-        let rows = Tensor::cat(vec![rows, Tensor::zeros([1, f_in], &device)], 0);
-        let idx = Tensor::<1, Int>::from_data(TensorData::new(gather, [27 * k]), &device);
-        let patches = rows.select(0, idx).reshape([k, 27 * f_in]);
-        // Conv3d's weight [out, in, 3, 3, 3] as the product's [27 * in, out].
-        let conv = &self.feature_conv;
-        let w = conv.weight.val();
-        let f_out = w.dims()[0];
-        let w = w.permute([2, 3, 4, 1, 0]).reshape([27 * f_in, f_out]);
-        let mut out = patches.matmul(w);
-        if let Some(bias) = &conv.bias {
-            out = out + bias.val().unsqueeze_dim::<2>(0);
+        // The first convolution at the parents: their 3x3x3 neighbourhoods in z, a zero row
+        // past the end for the padding.
+        let zero_z = (b * r * r * r) as i64;
+        let mut z_rows = Vec::with_capacity(27 * parents.len());
+        for &p in &parents {
+            neighbourhood(p, r, |cell| {
+                z_rows.push(match cell {
+                    Some((base, [a, bb, c])) => (base + (a * r + bb) * r + c) as i64,
+                    None => zero_z,
+                })
+            });
         }
+        let k = parents.len();
+        let z = Tensor::cat(
+            vec![
+                z.reshape([b * r * r * r, c_lat]),
+                Tensor::zeros([1, c_lat], &device),
+            ],
+            0,
+        );
+        let idx = Tensor::<1, Int>::from_data(TensorData::new(z_rows, [27 * k]), &device);
+        let v = relu(conv_rows(
+            &self.from_latent,
+            z.select(0, idx).reshape([k, 27 * c_lat]),
+        ));
+        // The upsampling: weight [in, out, 2, 2, 2] as [in, 8 * out], offsets (d, h, w)-major.
+        let up = &self.upsample;
+        let wu = up.weight.val();
+        let f_in = wu.dims()[1];
+        let wu = wu.permute([0, 2, 3, 4, 1]).reshape([v.dims()[1], 8 * f_in]);
+        let mut u = v.matmul(wu).reshape([8 * k, f_in]);
+        if let Some(bias) = &up.bias {
+            u = u + bias.val().unsqueeze_dim::<2>(0);
+        }
+        let u = Tensor::cat(vec![relu(u), Tensor::zeros([1, f_in], &device)], 0);
+        let zero_u = (8 * k) as i64;
+        let fine_rows: Vec<i64> = fine_rows
+            .into_iter()
+            .map(|r| if r < 0 { zero_u } else { r })
+            .collect();
+        let n = cells.len();
+        let idx = Tensor::<1, Int>::from_data(TensorData::new(fine_rows, [27 * n]), &device);
+        let out = conv_rows(&self.feature_conv, u.select(0, idx).reshape([n, 27 * f_in]));
         FeatureGrid {
             rows: out,
             size: s,
@@ -404,6 +430,38 @@ fn rows_of(v: Tensor<5>) -> Tensor<2> {
     let t = volume_to_tokens(v); // [B, S^3, C]
     let [b, s3, c] = t.dims();
     t.reshape([b * s3, c])
+}
+
+/// The 3x3x3 neighbourhood of the cell at `row` (`b * S^3 + (i * S + j) * S + k`) of a grid of
+/// `s` cells per axis, in a 3x3x3 convolution's weight order: `f` gets each neighbour's
+/// batch base row and cell, or `None` past the grid's faces (the zero padding).
+fn neighbourhood(row: usize, s: usize, mut f: impl FnMut(Option<(usize, [usize; 3])>)) {
+    let s3 = s * s * s;
+    let (base, cell) = (row - row % s3, row % s3);
+    let (i, j, k) = (cell / (s * s), cell / s % s, cell % s);
+    for di in 0..3 {
+        for dj in 0..3 {
+            for dk in 0..3 {
+                let (a, bb, c) = (i + di, j + dj, k + dk);
+                let inside = (1..=s).contains(&a) && (1..=s).contains(&bb) && (1..=s).contains(&c);
+                f(inside.then(|| (base, [a - 1, bb - 1, c - 1])));
+            }
+        }
+    }
+}
+
+/// A 3x3x3 convolution as one product over gathered neighbourhoods `[K, 27 * in]` (rows in
+/// [`neighbourhood`]'s order, channels innermost): the weight `[out, in, 3, 3, 3]` as
+/// `[27 * in, out]`, plus the bias.
+fn conv_rows(conv: &Conv3d, patches: Tensor<2>) -> Tensor<2> {
+    let w = conv.weight.val();
+    let [f_out, f_in, _, _, _] = w.dims();
+    let w = w.permute([2, 3, 4, 1, 0]).reshape([27 * f_in, f_out]);
+    let out = patches.matmul(w);
+    match &conv.bias {
+        Some(bias) => out + bias.val().unsqueeze_dim::<2>(0),
+        None => out,
+    }
 }
 
 /// Trilinear interpolation of the grid `rows` of `size` cells per axis at the points `x`
