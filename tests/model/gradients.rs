@@ -419,22 +419,16 @@ fn grid_at_the_queries_cells_matches_the_full_grid() {
         let grads = loss.backward();
         let gz = x.grad(&grads).unwrap();
         let flat = |t: Tensor<3>| t.into_data().try_to_vec::<f32>().unwrap();
-        /// Every float parameter's gradient, in the module's order.
-        struct WeightGrads<'a>(&'a burn::tensor::Gradients, Vec<f32>);
-        impl burn::module::ModuleVisitor for WeightGrads<'_> {
-            fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {
-                if let Some(g) = param.val().grad(self.0) {
-                    self.1.extend(g.into_data().try_to_vec::<f32>().unwrap());
-                }
-            }
-        }
-        let mut gw = WeightGrads(&grads, Vec::new());
-        burn::module::Module::visit(&model, &mut gw);
-        (cells, vals(f), flat(g), flat(gz), gw.1)
+        (
+            cells,
+            vals(f),
+            flat(g),
+            flat(gz),
+            weight_grads(&model, &grads),
+        )
     };
     let (full_cells, f, g, gz, gw) = run(false);
     let (cells, fs, gs, gzs, gws) = run(true);
-    assert_eq!(gw.len(), gws.len(), "the same weights get gradients");
     assert_eq!(full_cells, 2 * 8 * 8 * 8);
     assert!(
         cells < full_cells / 2,
@@ -446,15 +440,108 @@ fn grid_at_the_queries_cells_matches_the_full_grid() {
         ("dL/dz", &gz, &gzs),
         ("dL/dweights", &gw, &gws),
     ] {
-        let scale = a.iter().fold(0.0f32, |m, v| m.max(v.abs()));
-        assert!(scale > 1e-4, "{what} is trivially small");
-        let worst = a
-            .iter()
-            .zip(b)
-            .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
-        assert!(
-            worst <= 1e-5 * scale,
-            "{what}: sparse grid differs by {worst} (scale {scale})"
-        );
+        assert_close_to_rounding(what, a, b);
+    }
+}
+
+/// `b` equals `a` to 1e-5 of `a`'s largest magnitude, and `a` is not trivially small.
+fn assert_close_to_rounding(what: &str, a: &[f32], b: &[f32]) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths differ");
+    let scale = a.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-4, "{what} is trivially small");
+    let worst = a
+        .iter()
+        .zip(b)
+        .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        worst <= 1e-5 * scale,
+        "{what}: the sparse computation differs by {worst} (scale {scale})"
+    );
+}
+
+/// Every float parameter's gradient in `grads`, in the module's order.
+fn weight_grads(module: &Vae, grads: &burn::tensor::Gradients) -> Vec<f32> {
+    struct Collect<'a>(&'a burn::tensor::Gradients, Vec<f32>);
+    impl burn::module::ModuleVisitor for Collect<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {
+            if let Some(g) = param.val().grad(self.0) {
+                self.1.extend(g.into_data().try_to_vec::<f32>().unwrap());
+            }
+        }
+    }
+    let mut c = Collect(grads, Vec::new());
+    burn::module::Module::visit(module, &mut c);
+    c.1
+}
+
+/// The grid encoder's convolutions over only the occupied cells (and a constant for the
+/// rest) give the dense convolutions' posterior and weight gradients, on a 5^3 grid (odd, so
+/// that cells touch the faces unevenly) for a batch of three: points spread over the box, points
+/// in one corner, and points all outside the box; and for a batch whose only item has no
+/// point inside.
+#[test]
+fn the_sparse_grid_encoder_matches_the_dense_one() {
+    let ad = Device::flex().autodiff();
+    let mut config = tiny_grid();
+    config.grid.cells = 5;
+    config.tokens = 125;
+    let model = vae(&config, &ad);
+    let Vae::Grid(grid) = &model else {
+        panic!("a grid model")
+    };
+    let n = 40;
+    let spread = |i: usize| {
+        let t = i as f32;
+        [(t * 0.91).sin(), (t * 1.37).cos(), (t * 0.53).sin() * 0.98]
+    };
+    let corner = |i: usize| {
+        let t = i as f32;
+        [
+            0.75 + 0.2 * (t * 0.7).sin().abs(),
+            -0.9,
+            0.8 + 0.15 * (t * 1.1).cos(),
+        ]
+    };
+    let outside = |i: usize| [1.5 + i as f32 * 0.01, 0.0, -2.0];
+    let batches: [Vec<[f32; 3]>; 2] = [
+        (0..n)
+            .map(spread)
+            .chain((0..n).map(corner))
+            .chain((0..n).map(outside))
+            .collect(),
+        (0..n).map(outside).collect(),
+    ];
+    for (case, pts) in batches.iter().enumerate() {
+        let b = pts.len() / n;
+        let flat: Vec<f32> = pts.iter().flatten().copied().collect();
+        let run = |sparse: bool| {
+            let x = tensor3(flat.clone(), [b, n, 3], &ad);
+            let post = if sparse {
+                grid.encode(x)
+            } else {
+                grid.encode_dense(x)
+            };
+            let len = b * 125 * 4;
+            let wm: Vec<f32> = (0..len).map(|i| ((i as f32) * 0.19).sin()).collect();
+            let wv: Vec<f32> = (0..len).map(|i| ((i as f32) * 0.41).cos()).collect();
+            let loss = (post.mean.clone() * tensor3(wm, [b, 125, 4], &ad)).sum()
+                + (post.log_var.clone() * tensor3(wv, [b, 125, 4], &ad)).sum();
+            let grads = loss.backward();
+            let flat3 = |t: Tensor<3>| t.into_data().try_to_vec::<f32>().unwrap();
+            (
+                flat3(post.mean),
+                flat3(post.log_var),
+                weight_grads(&model, &grads),
+            )
+        };
+        let (m, v, g) = run(false);
+        let (ms, vs, gs) = run(true);
+        for (what, a, s) in [
+            ("mean", &m, &ms),
+            ("log variance", &v, &vs),
+            ("dL/dweights", &g, &gs),
+        ] {
+            assert_close_to_rounding(&format!("case {case}: {what}"), a, s);
+        }
     }
 }

@@ -14,6 +14,7 @@ use burn::tensor::activation::relu;
 use burn::tensor::{Device, IndexingUpdateOp, Int, Tensor, TensorData};
 
 use crate::embed::PointEmbed;
+use crate::vae::sparse_conv;
 use crate::vae::{Posterior, VaeConfig};
 
 /// The grid VAE's modules ([`crate::vae::VaeArchitecture::Grid`]).
@@ -186,8 +187,37 @@ impl GridVae {
         }
     }
 
+    /// The point MLP's features `[B, N, W]` of `points`, averaged over the points of each of
+    /// `len` slots: `slots[p]` is point `p`'s (flat over the batch), `len` for a point that
+    /// counts nowhere. Output `[len, W]`, zero for a slot no point has.
+    fn pool(&self, points: Tensor<3>, slots: Vec<usize>, len: usize) -> Tensor<2> {
+        let [b, n, _] = points.dims();
+        let device = points.device();
+        let mut counts = vec![0f32; len + 1];
+        for &s in &slots {
+            counts[s] += 1.0;
+        }
+        let inv: Vec<f32> = counts.iter().map(|&c| 1.0 / c.max(1.0)).collect();
+        let mut h = relu(self.point_embed.forward(points));
+        h = relu(self.point_mlp[0].forward(h));
+        let h = self.point_mlp[1].forward(h);
+        let w = h.dims()[2];
+        let slots = slots.into_iter().map(|s| s as i64).collect();
+        let rows = Tensor::<1, Int>::from_data(TensorData::new(slots, [b * n]), &device);
+        let inv = Tensor::<2>::from_data(TensorData::new(inv, [len + 1, 1]), &device);
+        (Tensor::<2>::zeros([len + 1, w], &device).select_assign(
+            0,
+            rows,
+            h.reshape([b * n, w]),
+            IndexingUpdateOp::Add,
+        ) * inv)
+            .slice([0..len, 0..w])
+    }
+
     /// Encode point clouds: a point MLP, the mean of its features over the points in each
     /// latent cell (empty cells and points outside `[-1, 1]^3` give nothing), convolutions.
+    /// The convolutions run over only the cells that carry something
+    /// ([`super::sparse_conv`]); the posterior equals [`Self::encode_dense`]'s up to rounding.
     ///
     /// # Shapes
     /// - `points`: `[B, N, 3]`, output: `[B, cells^3, C]` twice
@@ -197,35 +227,89 @@ impl GridVae {
         let cells = r * r * r;
         let device = points.device();
         let flat = xyz(&points);
-        // Points outside the box go to one spare row past the grid, dropped below.
-        let spare = (b * cells) as i64;
-        let mut counts = vec![0f32; b * cells + 1];
-        let rows: Vec<i64> = (0..b * n)
-            .map(|p| {
-                let c = [0, 1, 2].map(|a| cell_of(flat[3 * p + a], r));
-                let row = match c {
-                    [Some(i), Some(j), Some(k)] => (p / n * cells + (i * r + j) * r + k) as i64,
-                    _ => spare,
-                };
-                counts[row as usize] += 1.0;
-                row
+        let full: Vec<Option<usize>> = (0..b * n)
+            .map(|p| match [0, 1, 2].map(|a| cell_of(flat[3 * p + a], r)) {
+                [Some(i), Some(j), Some(k)] => Some(p / n * cells + (i * r + j) * r + k),
+                _ => None,
             })
             .collect();
-        let inv: Vec<f32> = counts.iter().map(|&c| 1.0 / c.max(1.0)).collect();
-        let mut h = relu(self.point_embed.forward(points));
-        h = relu(self.point_mlp[0].forward(h));
-        let h = self.point_mlp[1].forward(h);
-        let w = h.dims()[2];
-        let rows = Tensor::<1, Int>::from_data(TensorData::new(rows, [b * n]), &device);
-        let inv = Tensor::<2>::from_data(TensorData::new(inv, [b * cells + 1, 1]), &device);
-        let pooled = (Tensor::<2>::zeros([b * cells + 1, w], &device).select_assign(
-            0,
-            rows,
-            h.reshape([b * n, w]),
-            IndexingUpdateOp::Add,
-        ) * inv)
-            .slice([0..b * cells, 0..w])
-            .reshape([b, cells, w]);
+        // The occupied cells in layout order, numbered; with none, one cell of zeros keeps
+        // the products non-empty (it adds nothing). Points outside the box go to a spare slot
+        // past them, dropped below.
+        let mut slot = vec![-1i64; b * cells];
+        for &c in full.iter().flatten() {
+            slot[c] = 0;
+        }
+        let mut occupied = Vec::new();
+        for (row, s) in slot.iter_mut().enumerate() {
+            if *s == 0 {
+                *s = occupied.len() as i64;
+                occupied.push(row);
+            }
+        }
+        if occupied.is_empty() {
+            occupied.push(0);
+        }
+        let spare = occupied.len();
+        let slots = full
+            .iter()
+            .map(|c| c.map_or(spare, |c| slot[c] as usize))
+            .collect();
+        let pooled = self.pool(points, slots, spare);
+        let w = pooled.dims()[1];
+        // The first convolution from the occupied cells; everywhere else it is relu(bias).
+        let [conv1, conv2] = &self.encoder_convs;
+        let (s1, reached) = sparse_conv::scatter_conv(conv1, pooled, &occupied, r, b);
+        let (h1, c1) = match sparse_conv::bias_row(conv1) {
+            Some(bias) => (relu(s1 + bias.clone()), relu(bias)),
+            None => (relu(s1), Tensor::zeros([1, w], &device)),
+        };
+        // The second: its input is c1 plus a part that is zero outside the cells reached.
+        let idx = Tensor::<1, Int>::from_data(
+            TensorData::new(
+                reached.iter().map(|&p| p as i64).collect::<Vec<_>>(),
+                [reached.len()],
+            ),
+            &device,
+        );
+        let delta = h1.select(0, idx) - c1.clone();
+        let (s2, _) = sparse_conv::scatter_conv(conv2, delta, &reached, r, b);
+        let mut pre = s2.reshape([b, cells, w])
+            + sparse_conv::constant_conv(conv2, c1, r).unsqueeze_dim::<3>(0);
+        if let Some(bias) = sparse_conv::bias_row(conv2) {
+            pre = pre + bias.unsqueeze_dim::<3>(0);
+        }
+        let h2 = relu(pre).reshape([b * cells, w]);
+        let c = |t: Tensor<2>| {
+            let ch = t.dims()[1];
+            t.reshape([b, cells, ch])
+        };
+        Posterior {
+            mean: c(sparse_conv::pointwise(&self.to_mean, h2.clone())),
+            log_var: c(sparse_conv::pointwise(&self.to_log_var, h2)).clamp(-30.0, 20.0),
+        }
+    }
+
+    /// [`Self::encode`] with dense convolutions over the whole grid: the reference the
+    /// sparse encoder is tested against, several times slower.
+    ///
+    /// # Shapes
+    /// - `points`: `[B, N, 3]`, output: `[B, cells^3, C]` twice
+    pub fn encode_dense(&self, points: Tensor<3>) -> Posterior {
+        let [b, n, _] = points.dims();
+        let r = self.cells;
+        let cells = r * r * r;
+        let flat = xyz(&points);
+        // Points outside the box go to one spare row past the grid, dropped below.
+        let slots = (0..b * n)
+            .map(|p| match [0, 1, 2].map(|a| cell_of(flat[3 * p + a], r)) {
+                [Some(i), Some(j), Some(k)] => p / n * cells + (i * r + j) * r + k,
+                _ => b * cells,
+            })
+            .collect();
+        let pooled = self.pool(points, slots, b * cells);
+        let w = pooled.dims()[1];
+        let pooled = pooled.reshape([b, cells, w]);
         let mut v = tokens_to_volume(pooled, r);
         for c in &self.encoder_convs {
             v = relu(c.forward(v));

@@ -7,6 +7,7 @@ mod grid;
 mod model;
 mod oracle;
 mod queries;
+mod sparse_conv;
 
 pub use config::{GridConfig, VaeArchitecture, VaeConfig};
 pub use decoder::VecSetTokens;
