@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ggl against PyTorch on this machine, in one run: the GG-Langevin step of the built-in (grid)
 # model and of the VecSet at its default size (128 tokens x 16, width 128), and the VAE
-# training step of the built-in model at its training config; then the ratios.
+# training step of the built-in model and of the 16^3 latent grid at their training configs;
+# then the ratios.
 #
 #   scripts/compare_torch.sh [--install]
 #
@@ -62,27 +63,34 @@ fi
 rm -rf "$WORK/train"
 "$GGL" train vae --data "$WORK/prepared" --out "$WORK/train" --config configs/long-vae.json --steps 25 \
     > "$WORK/train.log" 2>&1
-ggl_train=$("$PYTHON" - "$WORK/train/loss.csv" <<'EOF'
+median_step_ms() { # median seconds of steps 6 on of a ggl training run's loss.csv, in ms
+    "$PYTHON" - "$1" <<'EOF'
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 print(statistics.median(float(r["seconds"]) for r in rows[5:]) * 1e3)
 EOF
-)
+}
+ggl_train=$(median_step_ms "$WORK/train/loss.csv")
+rm -rf "$WORK/train16"
+"$GGL" train vae --data "$WORK/prepared" --out "$WORK/train16" --config configs/long-vae16.json \
+    --steps 12 > "$WORK/train16.log" 2>&1
+ggl_train16=$(median_step_ms "$WORK/train16/loss.csv")
 
 echo "== PyTorch ($THREADS threads)"
-torch_ms() {
+torch_ms() { # model, loop, then any options of the reference script
     "$PYTHON" scripts/torch_reference.py --threads "$THREADS" --json "$WORK/torch-$1-$2.json" \
-        --model "$1" --loop "$2" > /dev/null
+        --model "$1" --loop "$2" "${@:3}" > /dev/null
     "$PYTHON" -c "import json,sys; print(json.load(open(sys.argv[1]))['median_s'] * 1e3)" \
         "$WORK/torch-$1-$2.json"
 }
 torch_grid_step=$(torch_ms grid step)
 torch_vecset_step=$(torch_ms vecset step)
 torch_train=$(torch_ms grid train)
+torch_train16=$(torch_ms grid16 train --iters 4 --warmup 1)
 version=$("$PYTHON" -c "import torch; print(torch.__version__)")
 
 "$PYTHON" - "$OUT" "$version" "$ggl_grid_step" "$torch_grid_step" "$ggl_vecset_step" \
-    "$torch_vecset_step" "$ggl_train" "$torch_train" <<'EOF'
+    "$torch_vecset_step" "$ggl_train" "$torch_train" "$ggl_train16" "$torch_train16" <<'EOF'
 import sys
 out, version = sys.argv[1], sys.argv[2]
 v = [float(x) for x in sys.argv[3:]]
@@ -90,6 +98,7 @@ rows = [
     ("GG-Langevin step, built-in grid model", v[0], v[1]),
     ("GG-Langevin step, VecSet 128 x 16, width 128", v[2], v[3]),
     ("VAE training step, built-in model, batch 16", v[4], v[5]),
+    ("VAE training step, 16^3 latent (configs/long-vae16.json), batch 16", v[6], v[7]),
 ]
 lines = [
     f"| loop | ggl ms | PyTorch {version} ms | ggl / PyTorch |",

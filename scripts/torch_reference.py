@@ -7,6 +7,8 @@ The models have the shapes and the layers of ggl's own (random weights; timing o
   cells of 8 channels, width 64, a 16^3 feature grid of 32 channels, a 64-wide read-out MLP,
   4 Fourier frequencies) with the built-in prior (64 patch tokens of 2^3 cells, width 128,
   4 heads, 4 blocks, adaLN, GEGLU feed-forward, EDM preconditioning);
+- ``grid16``: the same on a 16^3 latent grid (`configs/long-vae16.json`: a 32^3 feature grid)
+  with its prior's shape (`configs/long-prior16.json`: 64 patch tokens of 4^3 cells);
 - ``vecset``: the VecSet VAE at `VaeConfig::default()` (128 tokens of 16 channels, width 128,
   4 heads, 2 decoder blocks) with the prior at `DenoiserConfig::default()`.
 
@@ -248,6 +250,8 @@ def models(name):
     if name == "grid":
         vae = GridVae()
         return vae, Denoiser(512, 8, 128, patch=2)
+    if name == "grid16":
+        return GridVae(cells=16), Denoiser(4096, 8, 128, patch=4)
     vae = VecSetVae()
     return vae, Denoiser(128, 16, 128, noise_embedding=256)
 
@@ -303,7 +307,7 @@ def vae_train_step(vae, opt, batch=16, inputs=1024, queries=1536, eikonal=256):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--model", choices=["grid", "vecset"], default="grid")
+    ap.add_argument("--model", choices=["grid", "grid16", "vecset"], default="grid")
     ap.add_argument("--loop", choices=["step", "train"], default="step")
     ap.add_argument("--iters", type=int, default=0, help="timed iterations (default: 60 steps, 12 training steps)")
     ap.add_argument("--warmup", type=int, default=5)

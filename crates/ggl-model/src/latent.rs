@@ -146,16 +146,55 @@ impl NoisePredictor for LatentModel {
 pub const GUIDANCE_PARTS: usize = 2;
 
 /// One part of each of the guidance's point sets.
-struct PointsPart<'a> {
-    surface: &'a [Point3],
-    eikonal: &'a [Point3],
-    uniform: &'a [Point3],
+struct PointsPart {
+    surface: Vec<Point3>,
+    eikonal: Vec<Point3>,
+    uniform: Vec<Point3>,
 }
 
-/// The `k`-th of `parts` contiguous chunks of `p` (empty when `p` is shorter).
-fn chunk(p: &[Point3], k: usize, parts: usize) -> &[Point3] {
-    let n = p.len();
-    &p[n * k / parts..n * (k + 1) / parts]
+impl PointsPart {
+    fn is_empty(&self) -> bool {
+        self.surface.is_empty() && self.eikonal.is_empty() && self.uniform.is_empty()
+    }
+}
+
+/// The point sets cut into `parts` slabs across the axis along which they spread most, at the
+/// quantiles of all their points together: the parts hold about as many points each, and a
+/// grid decoder computes its latent part only at the cells a part's points read, about
+/// `1 / parts` of what each would read from points spread over the whole shape. The loss and
+/// its gradient are sums over the points, so any split gives the same sum up to rounding.
+fn slabs(sets: [&[Point3]; 3], parts: usize) -> Vec<PointsPart> {
+    let all = || sets.iter().flat_map(|s| s.iter());
+    let extent = |a: usize| {
+        let (lo, hi) = all().fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p[a]), hi.max(p[a]))
+        });
+        hi - lo
+    };
+    let axis = (0..3)
+        .max_by(|&a, &b| extent(a).total_cmp(&extent(b)))
+        .unwrap_or(0);
+    let mut values: Vec<Real> = all().map(|p| p[axis]).collect();
+    values.sort_by(|a, b| a.total_cmp(b));
+    let cuts: Vec<Real> = (1..parts)
+        .filter_map(|k| values.get(values.len() * k / parts).copied())
+        .collect();
+    let part_of = |p: &Point3| cuts.iter().filter(|&&c| p[axis] >= c).count();
+    let split = |set: &[Point3]| {
+        let mut out = vec![Vec::new(); parts];
+        for p in set {
+            out[part_of(p)].push(*p);
+        }
+        out
+    };
+    let [mut s, mut e, mut u] = sets.map(split);
+    (0..parts)
+        .map(|k| PointsPart {
+            surface: std::mem::take(&mut s[k]),
+            eikonal: std::mem::take(&mut e[k]),
+            uniform: std::mem::take(&mut u[k]),
+        })
+        .collect()
 }
 
 impl LatentModel {
@@ -165,12 +204,12 @@ impl LatentModel {
     fn igr_part(
         &self,
         u: &[Real],
-        part: &PointsPart<'_>,
+        part: &PointsPart,
         totals: [usize; 3],
         w: &LossWeights,
     ) -> LossAndGradient {
         let x = self.latent(u).require_grad();
-        let sets = [part.surface, part.eikonal, part.uniform].map(|p| points3(p, &self.device));
+        let sets = [&part.surface, &part.eikonal, &part.uniform].map(|p| points3(p, &self.device));
         let tokens = self.vae.decode_tokens_at(
             x.clone().mul_scalar(self.scale()),
             &sets.iter().collect::<Vec<_>>(),
@@ -244,16 +283,10 @@ impl LatentSdf for LatentModel {
     ) -> LossAndGradient {
         let uniform = if w.mu > 0.0 { uniform } else { &[] };
         let totals = [surface.len(), eikonal.len(), uniform.len()];
-        let parts: Vec<LossAndGradient> = (0..GUIDANCE_PARTS)
+        let parts: Vec<LossAndGradient> = slabs([surface, eikonal, uniform], GUIDANCE_PARTS)
             .into_par_iter()
-            .map(|k| {
-                let part = PointsPart {
-                    surface: chunk(surface, k, GUIDANCE_PARTS),
-                    eikonal: chunk(eikonal, k, GUIDANCE_PARTS),
-                    uniform: chunk(uniform, k, GUIDANCE_PARTS),
-                };
-                self.igr_part(u, &part, totals, w)
-            })
+            .filter(|part| !part.is_empty())
+            .map(|part| self.igr_part(u, &part, totals, w))
             .collect();
         let mut total = LossAndGradient {
             loss: 0.0,
@@ -272,5 +305,53 @@ impl LatentSdf for LatentModel {
                 .for_each(|(t, g)| *t += g);
         }
         total
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The slabs hold every point once, in its set and in order, cut across the axis of
+    /// largest extent with about as many points on each side; degenerate sets still split.
+    #[test]
+    fn slabs_split_the_points_across_their_longest_axis() {
+        let p = |x: f32, y: f32, z: f32| Point3::new(x, y, z);
+        // Spread most along y.
+        let surface: Vec<Point3> = (0..7).map(|i| p(0.1, i as f32 * 0.3 - 1.0, 0.0)).collect();
+        let eikonal: Vec<Point3> = (0..5).map(|i| p(0.2, 0.8 - i as f32 * 0.4, 0.1)).collect();
+        let uniform = vec![p(0.0, 0.0, 0.0)];
+        let parts = slabs([&surface, &eikonal, &uniform], 2);
+        assert_eq!(parts.len(), 2);
+        let count = |k: usize| {
+            let q = &parts[k];
+            q.surface.len() + q.eikonal.len() + q.uniform.len()
+        };
+        assert_eq!(count(0) + count(1), 13);
+        assert!(
+            count(0).abs_diff(count(1)) <= 1,
+            "{} and {}",
+            count(0),
+            count(1)
+        );
+        let ys = |q: &PointsPart| -> Vec<f32> {
+            [&q.surface, &q.eikonal, &q.uniform]
+                .into_iter()
+                .flatten()
+                .map(|p| p.y)
+                .collect()
+        };
+        let top = ys(&parts[0]).into_iter().fold(f32::NEG_INFINITY, f32::max);
+        let bottom = ys(&parts[1]).into_iter().fold(f32::INFINITY, f32::min);
+        assert!(top < bottom, "the slabs overlap in y: {top} >= {bottom}");
+        let mut back: Vec<Point3> = parts[0].surface.clone();
+        back.extend(&parts[1].surface);
+        back.sort_by(|a, b| a.y.total_cmp(&b.y));
+        assert_eq!(back, surface, "the surface points, each once");
+        // All points at one place: one part takes them all, the other is empty.
+        let same = vec![p(0.5, 0.5, 0.5); 4];
+        let parts = slabs([&same, &[], &[]], 2);
+        assert_eq!(parts.iter().filter(|q| q.is_empty()).count(), 1);
+        assert_eq!(parts.iter().map(|q| q.surface.len()).sum::<usize>(), 4);
     }
 }
