@@ -11,6 +11,9 @@
 #   scripts/train_long.sh prior   train the prior (configs/long-prior.json) on the latents of the
 #                                 latest checkpoint, copied into runs/long/final/vae, and measure
 #                                 its loss per sigma on the held-out shapes
+#   scripts/train_long.sh prior-save  copy the prior's latest checkpoint and the VAE it trains
+#                                 on into training/prior/ (SAVED_PRIOR), to be committed; `prior`
+#                                 restores from there when this machine has no prior run
 #   scripts/train_long.sh install make runs/long/final the model built into ggl
 #                                 (crates/ggl-model/models/default/{vae,prior}; rebuild after)
 #
@@ -135,6 +138,7 @@ train() {
 
 PRIOR_CONFIG=${PRIOR_CONFIG:-configs/long-prior.json}
 FINAL=${FINAL:-$WORK/final}
+SAVED_PRIOR=${SAVED_PRIOR:-training/prior}
 BUILT_IN=${BUILT_IN:-crates/ggl-model/models/default}
 
 prior() {
@@ -145,6 +149,12 @@ prior() {
       "$GGL" data prepare --meshes "$WORK/test/$c" --out "$WORK/test-prepared/$c" \
         --surface 16384 --volume 16384 --near 16384 --near-std "$NEAR_STD"
   done
+  if [ ! -f "$FINAL/prior/checkpoint/state.json" ] &&
+    [ -f "$SAVED_PRIOR/prior/checkpoint/state.json" ]; then
+    rm -rf "$FINAL" && mkdir -p "$FINAL"
+    cp -r "$SAVED_PRIOR"/. "$FINAL"/
+    echo "restored the prior's step $(step_of "$FINAL/prior/checkpoint/state.json") from $SAVED_PRIOR"
+  fi
   if [ ! -f "$FINAL/vae/model.bpk" ]; then
     copy_checkpoint "$RUN" "$WORK/final-checkpoint"
     mkdir -p "$FINAL/vae"
@@ -156,6 +166,19 @@ prior() {
   [ -f "$FINAL/prior/checkpoint/state.json" ] && resume=(--resume)
   "$GGL" train prior --vae "$FINAL/vae" --data "$WORK/prepared" --out "$FINAL/prior" \
     --config "$PRIOR_CONFIG" --held-out "$WORK/test-prepared" "${resume[@]}"
+}
+
+prior_save() {
+  [ -f "$FINAL/prior/checkpoint/state.json" ] || { echo "no prior checkpoint in $FINAL" >&2; return 1; }
+  local tmp="$SAVED_PRIOR.tmp"
+  rm -rf "$tmp" && mkdir -p "$tmp/prior" "$tmp/vae"
+  cp "$FINAL"/vae/* "$tmp/vae/"
+  copy_checkpoint "$FINAL/prior" "$tmp/prior/checkpoint"
+  for f in config.json train.json loss.csv loss.png; do
+    [ -f "$FINAL/prior/$f" ] && cp "$FINAL/prior/$f" "$tmp/prior/"
+  done
+  rm -rf "$SAVED_PRIOR" && mv "$tmp" "$SAVED_PRIOR"
+  echo "saved the prior's step $(step_of "$SAVED_PRIOR/prior/checkpoint/state.json") into $SAVED_PRIOR"
 }
 
 install() {
@@ -177,6 +200,7 @@ case "${1:-}" in
   eval) evaluate ;;
   save) save ;;
   prior) prior ;;
+  prior-save) prior_save ;;
   install) install ;;
-  *) sed -n 2,24p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+  *) sed -n 2,27p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
 esac
