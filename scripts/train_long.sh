@@ -174,7 +174,7 @@ prior_save() {
   rm -rf "$tmp" && mkdir -p "$tmp/prior" "$tmp/vae"
   cp "$FINAL"/vae/* "$tmp/vae/"
   copy_checkpoint "$FINAL/prior" "$tmp/prior/checkpoint"
-  for f in config.json train.json loss.csv loss.png; do
+  for f in config.json train.json model.bpk loss.csv loss.png sigma_loss.json; do
     [ -f "$FINAL/prior/$f" ] && cp "$FINAL/prior/$f" "$tmp/prior/"
   done
   rm -rf "$SAVED_PRIOR" && mv "$tmp" "$SAVED_PRIOR"
