@@ -268,6 +268,22 @@ fn igr_loss_in_parts_check(config: &VaeConfig, amplify: f32) {
     };
     let u: Vec<f32> = (0..8 * 4).map(|i| ((i as f32) * 0.37).sin()).collect();
     let l = model.igr_loss(&u, &surface, &eikonal, &uniform, &w);
+    // With the step's other work beside it: that work runs once, and the loss and gradient
+    // (in other parts) are the same to rounding.
+    let mut ran = 0;
+    let beside = model.igr_loss_alongside(&u, &surface, &eikonal, &uniform, &w, &mut || ran += 1);
+    assert_eq!(ran, 1, "the work alongside ran {ran} times");
+    assert!((beside.loss - l.loss).abs() <= 1e-5 * l.loss.abs().max(1.0));
+    let g_scale = l.gradient.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let g_diff = beside
+        .gradient
+        .iter()
+        .zip(&l.gradient)
+        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        g_scale > 0.0 && g_diff <= 1e-4 * g_scale,
+        "gradients differ by {g_diff} at a scale of {g_scale}"
+    );
 
     // One graph over all points.
     let to3 = |p: &[Point3]| {

@@ -5,7 +5,6 @@ use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
 use ggl_core::math::{Point3, Real};
 use ggl_core::sampler::{LatentSdf, LossAndGradient, LossWeights, NoisePredictor};
-use rayon::prelude::*;
 
 use crate::denoiser::{Denoiser, DenoiserConfig};
 use crate::vae::{Vae, VaeConfig};
@@ -139,11 +138,20 @@ impl NoisePredictor for LatentModel {
     }
 }
 
-/// The guidance's point sets are split into this many parts, each differentiated on its own
-/// thread (the token part is recomputed per part: it is small next to the query path). A
-/// constant rather than the machine's thread count, so that every machine sums the same
-/// partial gradients in the same order and the same seed gives the same output everywhere.
-pub const GUIDANCE_PARTS: usize = 2;
+/// The guidance's point sets are split into two parts, each differentiated on its own thread
+/// (the token part is recomputed per part): halves when nothing else runs in the step
+/// ([`LatentSdf::igr_loss`]: the MAP, DPS and DAPS baselines).
+pub const GUIDANCE_SHARES: [Real; 2] = [0.5, 0.5];
+
+/// The shares of the two parts when the step's other work (GG-Langevin's half-denoising)
+/// runs beside the first part ([`LatentSdf::igr_loss_alongside`]): the first gets the
+/// smaller share so that both threads finish together. With the built-in model a part costs
+/// about 3 ms plus 13 ms per whole set of points and the denoiser 5 ms, so 30 % of the points
+/// balance them (a GG-Langevin step of 12.8 ms against 14.7 ms with halves, BENCHMARKS.md).
+/// Constants rather than the machine's thread count or timings, so that every machine sums
+/// the same partial gradients in the same order and the same seed gives the same output
+/// everywhere.
+pub const GUIDANCE_SHARES_ALONGSIDE: [Real; 2] = [0.3, 0.7];
 
 /// One part of each of the guidance's point sets.
 struct PointsPart {
@@ -158,12 +166,14 @@ impl PointsPart {
     }
 }
 
-/// The point sets cut into `parts` slabs across the axis along which they spread most, at the
-/// quantiles of all their points together: the parts hold about as many points each, and a
-/// grid decoder computes its latent part only at the cells a part's points read, about
-/// `1 / parts` of what each would read from points spread over the whole shape. The loss and
-/// its gradient are sums over the points, so any split gives the same sum up to rounding.
-fn slabs(sets: [&[Point3]; 3], parts: usize) -> Vec<PointsPart> {
+/// The point sets cut into slabs across the axis along which they spread most, at the
+/// quantiles of all their points together given by `shares` (fractions that add up to 1):
+/// slab `k` holds about `shares[k]` of the points, and a grid decoder computes its latent
+/// part only at the cells a slab's points read, a fraction of what each would read from
+/// points spread over the whole shape. The loss and its gradient are sums over the points,
+/// so any split gives the same sum up to rounding.
+fn slabs(sets: [&[Point3]; 3], shares: &[Real]) -> Vec<PointsPart> {
+    let parts = shares.len();
     let all = || sets.iter().flat_map(|s| s.iter());
     let extent = |a: usize| {
         let (lo, hi) = all().fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
@@ -176,8 +186,15 @@ fn slabs(sets: [&[Point3]; 3], parts: usize) -> Vec<PointsPart> {
         .unwrap_or(0);
     let mut values: Vec<Real> = all().map(|p| p[axis]).collect();
     values.sort_by(|a, b| a.total_cmp(b));
-    let cuts: Vec<Real> = (1..parts)
-        .filter_map(|k| values.get(values.len() * k / parts).copied())
+    let mut cumulative = 0.0;
+    let cuts: Vec<Real> = shares[..parts - 1]
+        .iter()
+        .filter_map(|share| {
+            cumulative += share;
+            values
+                .get((values.len() as Real * cumulative) as usize)
+                .copied()
+        })
         .collect();
     let part_of = |p: &Point3| cuts.iter().filter(|&&c| p[axis] >= c).count();
     let split = |set: &[Point3]| {
@@ -272,7 +289,7 @@ impl LatentSdf for LatentModel {
         self.vae_config.latent_len()
     }
 
-    /// The parts of [`GUIDANCE_PARTS`] run on rayon's threads and are summed in a fixed order.
+    /// The parts of [`GUIDANCE_SHARES`] on two of rayon's threads, summed in a fixed order.
     fn igr_loss(
         &self,
         u: &[Real],
@@ -281,20 +298,68 @@ impl LatentSdf for LatentModel {
         uniform: &[Point3],
         w: &LossWeights,
     ) -> LossAndGradient {
+        self.igr_loss_in_parts(
+            u,
+            [surface, eikonal, uniform],
+            w,
+            &GUIDANCE_SHARES,
+            &mut || {},
+        )
+    }
+
+    /// The parts of [`GUIDANCE_SHARES_ALONGSIDE`]: the first part and then `alongside` on one
+    /// thread, the second part on another.
+    fn igr_loss_alongside(
+        &self,
+        u: &[Real],
+        surface: &[Point3],
+        eikonal: &[Point3],
+        uniform: &[Point3],
+        w: &LossWeights,
+        alongside: &mut (dyn FnMut() + Send),
+    ) -> LossAndGradient {
+        self.igr_loss_in_parts(
+            u,
+            [surface, eikonal, uniform],
+            w,
+            &GUIDANCE_SHARES_ALONGSIDE,
+            alongside,
+        )
+    }
+}
+
+impl LatentModel {
+    /// The IGR loss as the sum of two parts of `shares` of the points, the first and then
+    /// `alongside` on the calling thread, the second on another.
+    fn igr_loss_in_parts(
+        &self,
+        u: &[Real],
+        [surface, eikonal, uniform]: [&[Point3]; 3],
+        w: &LossWeights,
+        shares: &[Real; 2],
+        alongside: &mut (dyn FnMut() + Send),
+    ) -> LossAndGradient {
         let uniform = if w.mu > 0.0 { uniform } else { &[] };
         let totals = [surface.len(), eikonal.len(), uniform.len()];
-        let parts: Vec<LossAndGradient> = slabs([surface, eikonal, uniform], GUIDANCE_PARTS)
-            .into_par_iter()
-            .filter(|part| !part.is_empty())
-            .map(|part| self.igr_part(u, &part, totals, w))
-            .collect();
+        let part = |p: &PointsPart| (!p.is_empty()).then(|| self.igr_part(u, p, totals, w));
+        let [first, second]: [PointsPart; 2] = slabs([surface, eikonal, uniform], shares)
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("two shares give two slabs"));
+        let (a, b) = rayon::join(
+            || {
+                let a = part(&first);
+                alongside();
+                a
+            },
+            || part(&second),
+        );
         let mut total = LossAndGradient {
             loss: 0.0,
             surface: 0.0,
             eikonal: 0.0,
             gradient: vec![0.0; u.len()],
         };
-        for p in parts {
+        for p in [a, b].into_iter().flatten() {
             total.loss += p.loss;
             total.surface += p.surface;
             total.eikonal += p.eikonal;
@@ -321,7 +386,7 @@ mod tests {
         let surface: Vec<Point3> = (0..7).map(|i| p(0.1, i as f32 * 0.3 - 1.0, 0.0)).collect();
         let eikonal: Vec<Point3> = (0..5).map(|i| p(0.2, 0.8 - i as f32 * 0.4, 0.1)).collect();
         let uniform = vec![p(0.0, 0.0, 0.0)];
-        let parts = slabs([&surface, &eikonal, &uniform], 2);
+        let parts = slabs([&surface, &eikonal, &uniform], &[0.5, 0.5]);
         assert_eq!(parts.len(), 2);
         let count = |k: usize| {
             let q = &parts[k];
@@ -348,9 +413,14 @@ mod tests {
         back.extend(&parts[1].surface);
         back.sort_by(|a, b| a.y.total_cmp(&b.y));
         assert_eq!(back, surface, "the surface points, each once");
+        // The shares of GG-Langevin's steps: the first slab about 30 % of the points.
+        let parts = slabs([&surface, &eikonal, &uniform], &GUIDANCE_SHARES_ALONGSIDE);
+        let first = parts[0].surface.len() + parts[0].eikonal.len() + parts[0].uniform.len();
+        let expected = (13.0 * GUIDANCE_SHARES_ALONGSIDE[0]) as usize;
+        assert_eq!(first, expected, "{first} of 13 points");
         // All points at one place: one part takes them all, the other is empty.
         let same = vec![p(0.5, 0.5, 0.5); 4];
-        let parts = slabs([&same, &[], &[]], 2);
+        let parts = slabs([&same, &[], &[]], &[0.5, 0.5]);
         assert_eq!(parts.iter().filter(|q| q.is_empty()).count(), 1);
         assert_eq!(parts.iter().map(|q| q.surface.len()).sum::<usize>(), 4);
     }

@@ -139,18 +139,21 @@ pub fn igr_loss_at(
     points: &IgrPoints,
     cfg: &IgrConfig,
 ) -> LossAndGradient {
-    let weights = LossWeights {
-        lambda: cfg.lambda,
-        mu: cfg.mu,
-        alpha: cfg.alpha,
-    };
     model.igr_loss(
         z,
         &points.surface,
         &points.eikonal,
         &points.uniform,
-        &weights,
+        &loss_weights(cfg),
     )
+}
+
+fn loss_weights(cfg: &IgrConfig) -> LossWeights {
+    LossWeights {
+        lambda: cfg.lambda,
+        mu: cfg.mu,
+        alpha: cfg.alpha,
+    }
 }
 
 /// Draw the points of one step ([`draw_igr_points`]) and evaluate the loss at them.
@@ -187,10 +190,13 @@ impl Guidance for IgrGuidance<'_> {
         alongside: &mut (dyn FnMut(&mut GglRng) + Send),
     ) -> LossAndGradient {
         let points = draw_igr_points(self.scan, &self.config, rng);
-        let (l, ()) = rayon::join(
-            || igr_loss_at(self.model, z, &points, &self.config),
-            || alongside(rng),
-        );
-        l
+        self.model.igr_loss_alongside(
+            z,
+            &points.surface,
+            &points.eikonal,
+            &points.uniform,
+            &loss_weights(&self.config),
+            &mut || alongside(rng),
+        )
     }
 }

@@ -65,6 +65,26 @@ pub trait LatentSdf: Sync {
         uniform: &[Point3],
         weights: &LossWeights,
     ) -> LossAndGradient;
+
+    /// [`Self::igr_loss`] with `alongside` (the rest of the caller's step, such as the
+    /// prior's half-denoising) run at the same time on rayon's threads. By default the two
+    /// run under one `rayon::join`; a decoder that splits its loss into parts can run
+    /// `alongside` beside its lighter part. The loss does not depend on where anything ran.
+    fn igr_loss_alongside(
+        &self,
+        z: &[Real],
+        surface: &[Point3],
+        eikonal: &[Point3],
+        uniform: &[Point3],
+        weights: &LossWeights,
+        alongside: &mut (dyn FnMut() + Send),
+    ) -> LossAndGradient {
+        let (l, ()) = rayon::join(
+            || self.igr_loss(z, surface, eikonal, uniform, weights),
+            alongside,
+        );
+        l
+    }
 }
 
 /// Any guidance: a loss on the latent with its gradient (IGR for shapes; a quadratic in the
