@@ -397,10 +397,20 @@ fn igr_loss_in_parts_check(config: &VaeConfig, amplify: f32) {
 /// grid, for a batch of two latents and queries in one corner of the box and on its faces.
 #[test]
 fn grid_at_the_queries_cells_matches_the_full_grid() {
+    grid_at_the_queries_cells_check(crate::common::tiny_grid_vae());
+}
+
+/// The same with the finer feature grid (its projection made non-zero, so that it counts),
+/// whose convolution and upsampling are computed at the queries' cells of the finer grid.
+#[test]
+fn fine_grid_at_the_queries_cells_matches_the_full_grid() {
+    grid_at_the_queries_cells_check(crate::common::tiny_fine_grid_vae());
+}
+
+fn grid_at_the_queries_cells_check(mut config: VaeConfig) {
     use ggl_model::vae::DecoderTokens;
 
     let ad = Device::flex().autodiff();
-    let mut config = tiny_grid();
     config.grid.cells = 4;
     config.tokens = 64;
     let model = vae(&config, &ad);

@@ -56,6 +56,8 @@ pub struct FeatureGrid {
     /// ([`GridVae::decode_grid_at`]): the row in `rows` of each cell of the full layout, -1
     /// for the cells left out.
     index: Option<Vec<i64>>,
+    /// The same for the finer grid's rows.
+    fine_index: Option<Vec<i64>>,
 }
 
 impl FeatureGrid {
@@ -335,61 +337,54 @@ impl GridVae {
             size: 2 * self.cells,
             fine,
             index: None,
+            fine_index: None,
         }
     }
 
     /// The feature grid of latents `z` `[B, cells^3, C]` at only the cells that the
-    /// `queries` (`[B, N, 3]` each) interpolate from. Each of the decoder's three latent
-    /// layers runs as one matrix product over just the cells the next one reads: the last
-    /// convolution over the 3x3x3 neighbourhoods of the queries' cells, the upsampling
-    /// (a 2x2x2 transposed convolution of stride 2, so each coarse cell alone gives its 8 fine
-    /// cells) at the parents of those neighbourhoods, and the first convolution at the
-    /// parents' neighbourhoods in `z`. The features equal [`Self::decode_grid`]'s at those
-    /// cells up to rounding, and so do the signed distances at the queries and their
-    /// gradients. A model with the finer grid gets the full grid.
+    /// `queries` (`[B, N, 3]` each) interpolate from. Each of the decoder's latent layers runs
+    /// as one matrix product over just the cells the next one reads: the last convolution
+    /// over the 3x3x3 neighbourhoods of the queries' cells, the upsampling (a 2x2x2 transposed
+    /// convolution of stride 2, so each coarse cell alone gives its 8 fine cells) at the
+    /// parents of those neighbourhoods, and the first convolution at the parents'
+    /// neighbourhoods in `z`. With the finer grid, its convolution and upsampling run the same
+    /// way at the queries' cells of the finer grid, and the first grid is computed at the
+    /// parents they need as well. The features equal [`Self::decode_grid`]'s at those cells up
+    /// to rounding, and so do the signed distances at the queries and their gradients.
     pub fn decode_grid_at(&self, z: Tensor<3>, queries: &[&Tensor<3>]) -> FeatureGrid {
-        if self.fine_upsample.is_some() {
-            return self.decode_grid(z);
-        }
         let [b, _, c_lat] = z.dims();
         let device = z.device();
         let r = self.cells;
         let s = 2 * r;
-        let s3 = s * s * s;
-        // The fine cells the queries' trilinear corners fall on, in the full layout's order.
-        let mut index = vec![-1i64; b * s3];
-        for x in queries {
-            let [_, n, _] = x.dims();
-            for row in corners(&xyz(x), n, s, false).rows {
-                index[row as usize] = 0;
-            }
-        }
-        let mut cells = Vec::new();
-        for (row, slot) in index.iter_mut().enumerate() {
-            if *slot == 0 {
-                *slot = cells.len() as i64;
-                cells.push(row);
-            }
-        }
-        // The coarse cells whose upsampling gives those cells' neighbourhoods.
-        let mut parent_slot = vec![-1i64; b * r * r * r];
-        let mut parents = Vec::new();
-        let mut fine_rows = Vec::with_capacity(27 * cells.len());
-        for &row in &cells {
-            neighbourhood(row, s, |cell| {
-                let Some((base, [a, bb, c])) = cell else {
-                    fine_rows.push(-1);
-                    return;
-                };
-                let parent = base / 8 + ((a / 2) * r + bb / 2) * r + c / 2;
-                if parent_slot[parent] < 0 {
-                    parent_slot[parent] = parents.len() as i64;
-                    parents.push(parent);
+        let points: Vec<(Vec<f32>, usize)> =
+            queries.iter().map(|x| (xyz(x), x.dims()[1])).collect();
+        // The cells of a grid of `size` per axis that the queries' trilinear corners fall on,
+        // marked 0 (-1 elsewhere) in the full layout.
+        let read = |size: usize| {
+            let mut index = vec![-1i64; b * size * size * size];
+            for (flat, n) in &points {
+                for row in corners(flat, *n, size, false).rows {
+                    index[row as usize] = 0;
                 }
-                let offset = ((a % 2) * 2 + bb % 2) * 2 + c % 2;
-                fine_rows.push(parent_slot[parent] * 8 + offset as i64);
-            });
-        }
+            }
+            index
+        };
+        let mut index = read(s);
+        let fine_plan = match (&self.fine_upsample, &self.fine_conv) {
+            (Some(_), Some(_)) => {
+                let mut fine_index = read(2 * s);
+                let fine_cells = number_marked(&mut fine_index);
+                let (parents, gather) = upsampled_neighbourhoods(&fine_cells, 2 * s);
+                // The first grid is needed at the parents of the finer grid's neighbourhoods.
+                for &p in &parents {
+                    index[p] = 0;
+                }
+                Some((fine_index, fine_cells.len(), parents, gather))
+            }
+            _ => None,
+        };
+        let cells = number_marked(&mut index);
+        let (parents, fine_rows) = upsampled_neighbourhoods(&cells, s);
         // The first convolution at the parents: their 3x3x3 neighbourhoods in z, a zero row
         // past the end for the padding.
         let zero_z = (b * r * r * r) as i64;
@@ -415,29 +410,27 @@ impl GridVae {
             &self.from_latent,
             z.select(0, idx).reshape([k, 27 * c_lat]),
         ));
-        // The upsampling: weight [in, out, 2, 2, 2] as [in, 8 * out], offsets (d, h, w)-major.
-        let up = &self.upsample;
-        let wu = up.weight.val();
-        let f_in = wu.dims()[1];
-        let wu = wu.permute([0, 2, 3, 4, 1]).reshape([v.dims()[1], 8 * f_in]);
-        let mut u = v.matmul(wu).reshape([8 * k, f_in]);
-        if let Some(bias) = &up.bias {
-            u = u + bias.val().unsqueeze_dim::<2>(0);
-        }
-        let u = Tensor::cat(vec![relu(u), Tensor::zeros([1, f_in], &device)], 0);
-        let zero_u = (8 * k) as i64;
-        let fine_rows: Vec<i64> = fine_rows
-            .into_iter()
-            .map(|r| if r < 0 { zero_u } else { r })
-            .collect();
-        let n = cells.len();
-        let idx = Tensor::<1, Int>::from_data(TensorData::new(fine_rows, [27 * n]), &device);
-        let out = conv_rows(&self.feature_conv, u.select(0, idx).reshape([n, 27 * f_in]));
+        let out = conv_at(
+            &self.feature_conv,
+            upsample_rows(&self.upsample, v),
+            fine_rows,
+        );
+        let (fine, fine_index) = match (fine_plan, &self.fine_upsample, &self.fine_conv) {
+            (Some((fine_index, _, parents, gather)), Some(up), Some(conv)) => {
+                let rows: Vec<i64> = parents.iter().map(|&p| index[p]).collect();
+                let idx =
+                    Tensor::<1, Int>::from_data(TensorData::new(rows, [parents.len()]), &device);
+                let u = upsample_rows(up, relu(out.clone().select(0, idx)));
+                (Some(conv_at(conv, u, gather)), Some(fine_index))
+            }
+            _ => (None, None),
+        };
         FeatureGrid {
             rows: out,
             size: s,
-            fine: None,
+            fine,
             index: Some(index),
+            fine_index,
         }
     }
 
@@ -454,7 +447,14 @@ impl GridVae {
             with_tangents,
         );
         if let (Some(rows), Some(proj)) = (&grid.fine, &self.fine_proj) {
-            let fine = interpolate_rows(rows, 2 * grid.size, None, x, &flat, with_tangents);
+            let fine = interpolate_rows(
+                rows,
+                2 * grid.size,
+                grid.fine_index.as_deref(),
+                x,
+                &flat,
+                with_tangents,
+            );
             out.features = out.features + proj.forward(fine.features);
             out.tangents = match (out.tangents, fine.tangents) {
                 (Some(t), Some(ft)) => Some(t + proj.forward(ft)),
@@ -532,6 +532,80 @@ fn neighbourhood(row: usize, s: usize, mut f: impl FnMut(Option<(usize, [usize; 
             }
         }
     }
+}
+
+/// Number the cells marked 0 in `index` (the full layout of a grid) in layout order, writing
+/// each one's number in its place; the marked cells' rows, in that order.
+fn number_marked(index: &mut [i64]) -> Vec<usize> {
+    let mut cells = Vec::new();
+    for (row, slot) in index.iter_mut().enumerate() {
+        if *slot == 0 {
+            *slot = cells.len() as i64;
+            cells.push(row);
+        }
+    }
+    cells
+}
+
+/// For a 3x3x3 convolution at `cells` (rows of the full layout of a grid of `s` cells per
+/// axis) whose input is the 2x2x2 stride-2 upsampling of the grid of `s / 2`: the coarse
+/// cells (parents) whose upsampling gives the cells' neighbourhoods, in order of first use,
+/// and for each cell's 27 neighbours in [`neighbourhood`]'s order the row of the upsampled
+/// parents (`8 * parent + offset`, see [`upsample_rows`]), -1 past the grid's faces.
+fn upsampled_neighbourhoods(cells: &[usize], s: usize) -> (Vec<usize>, Vec<i64>) {
+    let r = s / 2;
+    let s3 = s * s * s;
+    let batches = cells.last().map_or(0, |&c| c / s3 + 1);
+    let mut parent_slot = vec![-1i64; batches * r * r * r];
+    let mut parents = Vec::new();
+    let mut rows = Vec::with_capacity(27 * cells.len());
+    for &row in cells {
+        neighbourhood(row, s, |cell| {
+            let Some((base, [a, bb, c])) = cell else {
+                rows.push(-1);
+                return;
+            };
+            let parent = base / 8 + ((a / 2) * r + bb / 2) * r + c / 2;
+            if parent_slot[parent] < 0 {
+                parent_slot[parent] = parents.len() as i64;
+                parents.push(parent);
+            }
+            let offset = ((a % 2) * 2 + bb % 2) * 2 + c % 2;
+            rows.push(parent_slot[parent] * 8 + offset as i64);
+        });
+    }
+    (parents, rows)
+}
+
+/// The 2x2x2 stride-2 transposed convolution `up` of the rows `v` `[K, in]`, then relu: row
+/// `8 * k + offset` is the fine cell at `offset` (`(d, h, w)`-major) of input row `k`; one
+/// zero row past the end stands for the padding.
+fn upsample_rows(up: &ConvTranspose3d, v: Tensor<2>) -> Tensor<2> {
+    let [k, c_in] = v.dims();
+    let device = v.device();
+    // The weight [in, out, 2, 2, 2] as [in, 8 * out], offsets (d, h, w)-major.
+    let w = up.weight.val();
+    let c_out = w.dims()[1];
+    let w = w.permute([0, 2, 3, 4, 1]).reshape([c_in, 8 * c_out]);
+    let mut u = v.matmul(w).reshape([8 * k, c_out]);
+    if let Some(bias) = &up.bias {
+        u = u + bias.val().unsqueeze_dim::<2>(0);
+    }
+    Tensor::cat(vec![relu(u), Tensor::zeros([1, c_out], &device)], 0)
+}
+
+/// The 3x3x3 convolution `conv` at the cells whose neighbourhoods' rows in `u` (from
+/// [`upsample_rows`], its last row zero) are `rows`, 27 a cell, -1 for the padding.
+fn conv_at(conv: &Conv3d, u: Tensor<2>, rows: Vec<i64>) -> Tensor<2> {
+    let [len, c] = u.dims();
+    let zero = (len - 1) as i64;
+    let n = rows.len() / 27;
+    let rows: Vec<i64> = rows
+        .into_iter()
+        .map(|r| if r < 0 { zero } else { r })
+        .collect();
+    let idx = Tensor::<1, Int>::from_data(TensorData::new(rows, [27 * n]), &u.device());
+    conv_rows(conv, u.select(0, idx).reshape([n, 27 * c]))
 }
 
 /// A 3x3x3 convolution as one product over gathered neighbourhoods `[K, 27 * in]` (rows in
