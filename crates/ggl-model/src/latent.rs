@@ -145,10 +145,10 @@ pub const GUIDANCE_SHARES: [Real; 2] = [0.5, 0.5];
 
 /// The shares of the two parts when the step's other work (GG-Langevin's half-denoising)
 /// runs beside the first part ([`LatentSdf::igr_loss_alongside`]): the first gets the
-/// smaller share so that both threads finish together. With the built-in model a part costs
-/// about 3 ms plus 13 ms per whole set of points and the denoiser 5 ms, so 30 % of the points
-/// balance them (a GG-Langevin step of 12.8 ms against 14.7 ms with halves, BENCHMARKS.md).
-/// Constants rather than the machine's thread count or timings, so that every machine sums
+/// smaller share so that both threads finish together. With the built-in model the denoiser
+/// takes about half as long as a half of the guidance, and a part's time has a fixed share
+/// (its latent part) besides the one that grows with its points; 30 % balances them
+/// (BENCHMARKS.md, "The prior beside the smaller part"). Constants rather than the machine's thread count or timings, so that every machine sums
 /// the same partial gradients in the same order and the same seed gives the same output
 /// everywhere.
 pub const GUIDANCE_SHARES_ALONGSIDE: [Real; 2] = [0.3, 0.7];

@@ -371,7 +371,7 @@ impl GridVae {
         };
         let mut index = read(s);
         let fine_plan = match (&self.fine_upsample, &self.fine_conv) {
-            (Some(_), Some(_)) => {
+            (Some(up), Some(conv)) => {
                 let mut fine_index = read(2 * s);
                 let fine_cells = number_marked(&mut fine_index);
                 let (parents, gather) = upsampled_neighbourhoods(&fine_cells, 2 * s);
@@ -379,7 +379,7 @@ impl GridVae {
                 for &p in &parents {
                     index[p] = 0;
                 }
-                Some((fine_index, fine_cells.len(), parents, gather))
+                Some((up, conv, fine_index, parents, gather))
             }
             _ => None,
         };
@@ -415,15 +415,15 @@ impl GridVae {
             upsample_rows(&self.upsample, v),
             fine_rows,
         );
-        let (fine, fine_index) = match (fine_plan, &self.fine_upsample, &self.fine_conv) {
-            (Some((fine_index, _, parents, gather)), Some(up), Some(conv)) => {
+        let (fine, fine_index) = match fine_plan {
+            Some((up, conv, fine_index, parents, gather)) => {
                 let rows: Vec<i64> = parents.iter().map(|&p| index[p]).collect();
                 let idx =
                     Tensor::<1, Int>::from_data(TensorData::new(rows, [parents.len()]), &device);
                 let u = upsample_rows(up, relu(out.clone().select(0, idx)));
                 (Some(conv_at(conv, u, gather)), Some(fine_index))
             }
-            _ => (None, None),
+            None => (None, None),
         };
         FeatureGrid {
             rows: out,
