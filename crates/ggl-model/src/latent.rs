@@ -148,9 +148,9 @@ pub const GUIDANCE_SHARES: [Real; 2] = [0.5, 0.5];
 /// smaller share so that both threads finish together. With the built-in model the denoiser
 /// takes about half as long as a half of the guidance, and a part's time has a fixed share
 /// (its latent part) besides the one that grows with its points; 30 % balances them
-/// (BENCHMARKS.md, "The prior beside the smaller part"). Constants rather than the machine's thread count or timings, so that every machine sums
-/// the same partial gradients in the same order and the same seed gives the same output
-/// everywhere.
+/// (BENCHMARKS.md, "The prior beside the smaller part"). Constants rather than the machine's
+/// thread count or timings, so that every machine sums the same partial gradients in the
+/// same order and the same seed gives the same output everywhere.
 pub const GUIDANCE_SHARES_ALONGSIDE: [Real; 2] = [0.3, 0.7];
 
 /// One part of each of the guidance's point sets.
