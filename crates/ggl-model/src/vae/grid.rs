@@ -374,7 +374,7 @@ impl GridVae {
             (Some(up), Some(conv)) => {
                 let mut fine_index = read(2 * s);
                 let fine_cells = number_marked(&mut fine_index);
-                let (parents, gather) = upsampled_neighbourhoods(&fine_cells, 2 * s);
+                let (parents, gather) = upsampled_neighbourhoods(&fine_cells, 2 * s, b);
                 // The first grid is needed at the parents of the finer grid's neighbourhoods.
                 for &p in &parents {
                     index[p] = 0;
@@ -384,7 +384,7 @@ impl GridVae {
             _ => None,
         };
         let cells = number_marked(&mut index);
-        let (parents, fine_rows) = upsampled_neighbourhoods(&cells, s);
+        let (parents, fine_rows) = upsampled_neighbourhoods(&cells, s, b);
         // The first convolution at the parents: their 3x3x3 neighbourhoods in z, a zero row
         // past the end for the padding.
         let zero_z = (b * r * r * r) as i64;
@@ -547,16 +547,14 @@ fn number_marked(index: &mut [i64]) -> Vec<usize> {
     cells
 }
 
-/// For a 3x3x3 convolution at `cells` (rows of the full layout of a grid of `s` cells per
+/// For a 3x3x3 convolution at `cells` (rows of the full layout of `b` grids of `s` cells per
 /// axis) whose input is the 2x2x2 stride-2 upsampling of the grid of `s / 2`: the coarse
 /// cells (parents) whose upsampling gives the cells' neighbourhoods, in order of first use,
 /// and for each cell's 27 neighbours in [`neighbourhood`]'s order the row of the upsampled
 /// parents (`8 * parent + offset`, see [`upsample_rows`]), -1 past the grid's faces.
-fn upsampled_neighbourhoods(cells: &[usize], s: usize) -> (Vec<usize>, Vec<i64>) {
+fn upsampled_neighbourhoods(cells: &[usize], s: usize, b: usize) -> (Vec<usize>, Vec<i64>) {
     let r = s / 2;
-    let s3 = s * s * s;
-    let batches = cells.last().map_or(0, |&c| c / s3 + 1);
-    let mut parent_slot = vec![-1i64; batches * r * r * r];
+    let mut parent_slot = vec![-1i64; b * r * r * r];
     let mut parents = Vec::new();
     let mut rows = Vec::with_capacity(27 * cells.len());
     for &row in cells {
