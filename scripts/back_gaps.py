@@ -6,9 +6,10 @@ there (MODELS.md, "What limits the slats").
 The `.npz` is one shape of `ggl data prepare` (model frame, y up). The back is taken to be the
 top quarter of the chair's height, its thickness the extent of its surface points along the
 thinner horizontal axis. For bands across the back at five heights it prints, in bins of 0.01
-along the back's width: `S` the surface points (`#` some, `.` none: a gap), `N` and `V` the
-near-surface and volume samples' signs (`+` all outside, `-` all inside, `*` both, blank
-none). Then the share of all near-surface and volume samples that fall in the gaps of the
+along the back's width: `S` the surface points (`#` some, `.` none: a gap), `N`, `V`, `G` and `T` the
+near-surface, volume, gap and thin-part samples' signs (the last two when the file has them,
+`ggl data prepare --gap --thin`; `+` all outside, `-` all inside, `*` both, blank
+none). Then the share of each kind of sample that falls in the gaps of the
 back's middle (60-85 % of the height), and how many of a training step's 512 that makes.
 Needs numpy; ggl itself does not use it.
 """
@@ -42,10 +43,11 @@ def main(path):
         h, _ = np.histogram(band[:, wide], bins)
         return h > 0
 
+    kinds = ["near", "volume"] + [k for k in ["gap", "thin"] if k + "_points" in d]
     for fa, fb in [(0.60, 0.65), (0.70, 0.75), (0.78, 0.82), (0.85, 0.88), (0.90, 0.93)]:
         print(f"band {fa:.2f}-{fb:.2f} of the height")
         print("S " + "".join("#" if o else "." for o in occupancy(fa, fb)))
-        for name in ["near", "volume"]:
+        for name in kinds:
             p, f = d[name + "_points"], d[name + "_sdf"]
             m = in_band(p, fa, fb)
             idx = np.digitize(p[m][:, wide], bins) - 1
@@ -63,7 +65,7 @@ def main(path):
             print(name[0].upper() + " " + line)
 
     gap = ~occupancy(0.60, 0.85)
-    for name in ["near", "volume"]:
+    for name in kinds:
         p = d[name + "_points"]
         idx = np.digitize(p[:, wide], bins) - 1
         ok = in_band(p, 0.60, 0.85) & (idx >= 0) & (idx < len(gap))

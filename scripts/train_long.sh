@@ -33,6 +33,12 @@
 # prior reads its 4096 cells as 64 tokens of 4^3 cells:
 #   RUN=runs/long/vae16 PRIOR_CONFIG=configs/long-prior16.json FINAL=runs/long/final16 \
 #     scripts/train_long.sh prior
+# GAP and THIN (default 0) add that many gap and thin-part points per shape (`ggl data prepare
+# --gap --thin`) to data prepared into PREPARED (default $WORK/prepared); the other arrays are
+# those made without them:
+#   GAP=8192 THIN=8192 PREPARED=runs/long/prepared-narrow RUN=runs/long/vae16-narrow \
+#     CONFIG=configs/long-vae16-narrow.json SAVED=training/vae16-narrow \
+#     nohup scripts/train_long.sh train > runs/long/train16-narrow.log 2>&1 &
 set -euo pipefail
 GGL=${GGL:-target/release/ggl}
 WORK=${WORK:-runs/long}
@@ -40,6 +46,9 @@ CONFIG=${CONFIG:-configs/long-vae.json}
 SAVED=${SAVED:-training/vae}
 SHAPES=${SHAPES:-250}
 NEAR_STD=${NEAR_STD:-0.06}
+GAP=${GAP:-0}
+THIN=${THIN:-0}
+PREPARED=${PREPARED:-$WORK/prepared}
 EVAL_MINUTES=${EVAL_MINUTES:-30}
 RUN=${RUN:-$WORK/vae}
 
@@ -47,9 +56,9 @@ data() {
   [ -f "$WORK/synth/index.json" ] ||
     "$GGL" data synth --category all --count "$SHAPES" --seed 0 --split train --out "$WORK/synth"
   for c in chair table airplane car; do
-    [ "$(ls "$WORK/prepared/$c"/*.npz 2>/dev/null | wc -l)" = "$SHAPES" ] ||
-      "$GGL" data prepare --meshes "$WORK/synth/$c" --out "$WORK/prepared/$c" \
-        --surface 16384 --volume 16384 --near 16384 --near-std "$NEAR_STD"
+    [ "$(ls "$PREPARED/$c"/*.npz 2>/dev/null | wc -l)" = "$SHAPES" ] ||
+      "$GGL" data prepare --meshes "$WORK/synth/$c" --out "$PREPARED/$c" \
+        --surface 16384 --volume 16384 --near 16384 --near-std "$NEAR_STD" --gap "$GAP" --thin "$THIN"
   done
   [ -f "$WORK/test/index.json" ] ||
     "$GGL" data synth --category all --count 10 --seed 0 --split test --out "$WORK/test"
@@ -119,7 +128,7 @@ train() {
   fi
   local resume=()
   [ -f "$RUN/checkpoint/state.json" ] && resume=(--resume)
-  "$GGL" train vae --data "$WORK/prepared" --out "$RUN" --config "$CONFIG" "${resume[@]}" &
+  "$GGL" train vae --data "$PREPARED" --out "$RUN" --config "$CONFIG" "${resume[@]}" &
   trainer=$!
   trap 'kill $trainer 2>/dev/null || true' EXIT
   if [ "$EVAL_MINUTES" = 0 ]; then
@@ -164,7 +173,7 @@ prior() {
   fi
   local resume=()
   [ -f "$FINAL/prior/checkpoint/state.json" ] && resume=(--resume)
-  "$GGL" train prior --vae "$FINAL/vae" --data "$WORK/prepared" --out "$FINAL/prior" \
+  "$GGL" train prior --vae "$FINAL/vae" --data "$PREPARED" --out "$FINAL/prior" \
     --config "$PRIOR_CONFIG" --held-out "$WORK/test-prepared" "${resume[@]}"
 }
 

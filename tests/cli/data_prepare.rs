@@ -94,4 +94,53 @@ fn prepare_rejects_folders_without_meshes_and_bad_arguments() {
         .arg("--out")
         .arg(dir.path().join("o")));
     assert_clean_failure(&out, &stderr, "--near-std");
+    let (out, _, stderr) = run(ggl()
+        .args([
+            "data",
+            "prepare",
+            "--gap",
+            "10",
+            "--narrow-radius=0",
+            "--meshes",
+        ])
+        .arg(repo_file("assets/meshes"))
+        .arg("--out")
+        .arg(dir.path().join("o")));
+    assert_clean_failure(&out, &stderr, "--narrow-radius");
+}
+
+#[test]
+fn prepare_adds_gap_points_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let meshes = dir.path().join("meshes");
+    std::fs::create_dir(&meshes).unwrap();
+    std::fs::copy(
+        repo_file("assets/meshes/torus.ply"),
+        meshes.join("torus.ply"),
+    )
+    .unwrap();
+    let out = dir.path().join("prepared");
+    // The torus (axis y) has a hole 0.82 across in the unit-sphere frame: a gap at radius 0.45
+    // only from the ring's inner side, a few percent of the surface, so the 16 candidates per
+    // point run out before 300 are found.
+    let (status, _, stderr) = run(ggl()
+        .args(["data", "prepare", "--surface", "2000", "--volume", "2000"])
+        .args(["--near", "2000", "--gap", "300", "--narrow-radius", "0.45"])
+        .arg("--meshes")
+        .arg(&meshes)
+        .arg("--out")
+        .arg(&out));
+    assert!(status.status.success(), "{stderr}");
+    let s = TrainingSample::read_npz(&out.join("torus.npz")).unwrap();
+    let n = s.gap_points.len();
+    assert!(n > 20 && n < 300, "{n} gap points");
+    assert_eq!(s.gap_sdf.len(), n);
+    // They face the hole: nearer the axis than 0.5 (the tube's centre line is at 0.71, its
+    // inner equator at 0.41), and outside the ring.
+    assert!(
+        s.gap_points
+            .iter()
+            .all(|p| (p.x * p.x + p.z * p.z).sqrt() < 0.5)
+    );
+    assert!(s.gap_sdf.iter().filter(|&&d| d > 0.0).count() >= n * 9 / 10);
 }

@@ -5,6 +5,7 @@ mod io;
 mod marching_cubes;
 mod metrics;
 mod poisson;
+mod prepare;
 mod render;
 mod sampler;
 mod sampling;

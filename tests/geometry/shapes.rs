@@ -48,6 +48,28 @@ pub fn box_mesh(half: Vector3) -> TriMesh {
     TriMesh::new(v, t).unwrap()
 }
 
+/// Two boxes 0.4 × 0.6 × 0.6 side by side along x, `gap` apart (one mesh).
+pub fn two_boxes(gap: Real) -> TriMesh {
+    let one = box_mesh(Vector3::new(0.2, 0.3, 0.3));
+    let shift = 0.2 + gap / 2.0;
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for side in [-1.0, 1.0] {
+        let base = vertices.len() as u32;
+        vertices.extend(
+            one.vertices
+                .iter()
+                .map(|v| Point3::new(v.x + side * shift, v.y, v.z)),
+        );
+        triangles.extend(
+            one.triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
+    }
+    TriMesh::new(vertices, triangles).unwrap()
+}
+
 /// A fine sphere mesh made by marching cubes.
 pub fn sphere_mesh(r: Real, res: usize) -> TriMesh {
     extract_dense(&GridSpec::cube(res), &sphere_sdf(r))

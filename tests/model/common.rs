@@ -68,6 +68,17 @@ pub fn tiny_prior_train(steps: usize) -> TrainPriorConfig {
 
 /// Prepared samples of `n` synthetic shapes under `dir/<category>/`.
 pub fn prepared_shapes(dir: &Path, category: Category, n: usize) {
+    let cfg = PrepareConfig {
+        surface: 4096,
+        volume: 4096,
+        near: 4096,
+        ..Default::default()
+    };
+    prepared_shapes_with(dir, category, n, &cfg);
+}
+
+/// `n` synthetic training shapes of `category` prepared by `cfg` into `dir/<category>/`.
+pub fn prepared_shapes_with(dir: &Path, category: Category, n: usize, cfg: &PrepareConfig) {
     let out = dir.join(category.name());
     std::fs::create_dir_all(&out).unwrap();
     for index in 0..n {
@@ -80,13 +91,7 @@ pub fn prepared_shapes(dir: &Path, category: Category, n: usize) {
         let mesh = synthesize(&key, &SynthConfig { resolution: 64 })
             .unwrap()
             .mesh;
-        let cfg = PrepareConfig {
-            surface: 4096,
-            volume: 4096,
-            near: 4096,
-            ..Default::default()
-        };
-        prepare_mesh(&mesh, &cfg, index as u64)
+        prepare_mesh(&mesh, cfg, index as u64)
             .unwrap()
             .write_npz(&out.join(format!("{}.npz", key.id())))
             .unwrap();

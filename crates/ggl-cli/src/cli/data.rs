@@ -148,6 +148,23 @@ pub struct PrepareArgs {
     /// Base seed (each mesh's stream is derived from it and the file name).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Extra points just outside the surface in the narrow gaps between parts (between a
+    /// chair's slats, legs and stretchers, around a car's wheels), per mesh; training draws
+    /// them with `gap_points`. A mesh with few gaps gets fewer (16 candidates are tried per
+    /// point). 0: none.
+    #[arg(long, default_value_t = 0)]
+    pub gap: usize,
+    /// Extra points just inside the surface in thin parts (slats, legs, thin plates), per
+    /// mesh; training draws them with `thin_points`. 0: none.
+    #[arg(long, default_value_t = 0)]
+    pub thin: usize,
+    /// Standard deviation of the gap and thin-part points' offsets.
+    #[arg(long, default_value_t = 0.02)]
+    pub narrow_std: f32,
+    /// A gap or a part narrower than about twice this counts: the ball of this radius
+    /// touching the surface from that side holds other surface.
+    #[arg(long, default_value_t = 0.04)]
+    pub narrow_radius: f32,
 }
 
 #[derive(Debug, Args)]

@@ -24,12 +24,22 @@ pub fn run(args: &PrepareArgs) -> anyhow::Result<ExitCode> {
         near: args.near,
         near_std: args.near_std,
         seed: args.seed,
+        gap: args.gap,
+        thin: args.thin,
+        narrow_std: args.narrow_std,
+        narrow_radius: args.narrow_radius,
     };
     if config.surface == 0 || config.volume == 0 || config.near == 0 {
         anyhow::bail!("--surface, --volume and --near must be at least 1");
     }
     if !(config.near_std > 0.0 && config.near_std.is_finite()) {
         anyhow::bail!("--near-std must be positive");
+    }
+    if !(config.narrow_std > 0.0 && config.narrow_std.is_finite()) {
+        anyhow::bail!("--narrow-std must be positive");
+    }
+    if !(config.narrow_radius > 0.0 && config.narrow_radius.is_finite()) {
+        anyhow::bail!("--narrow-radius must be positive");
     }
     let bar = progress::bar(files.len() as u64, "meshes");
     let outcomes = prepare_directory(&args.meshes, &args.out, &config, &|o| {

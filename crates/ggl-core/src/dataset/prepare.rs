@@ -10,7 +10,10 @@ use crate::io::{is_mesh_file, read_mesh};
 use crate::math::{Point3, Real};
 use crate::query::MeshSdf;
 use crate::rng::{derive_seed, seeded};
-use crate::sampling::{SurfaceSampler, sample_near_surface, sample_uniform_box};
+use crate::sampling::{
+    NarrowSampling, NarrowSide, SurfaceSampler, sample_narrow_near_surface, sample_near_surface,
+    sample_uniform_box,
+};
 use crate::shape::TriMesh;
 
 /// How many training points of each kind to make per mesh.
@@ -28,7 +31,34 @@ pub struct PrepareConfig {
     pub near_std: Real,
     /// Base seed; each mesh gets its own stream, derived from this and its file name.
     pub seed: u64,
+    /// Points in the narrow gaps between parts (between a chair's slats, its legs and
+    /// stretchers), just outside the surface; drawn after the points above, so that those do
+    /// not depend on it. Default 0: none.
+    #[serde(default)]
+    pub gap: usize,
+    /// Points in the thin parts (slats, legs, thin plates), just inside the surface; drawn
+    /// after the gap points. Default 0: none.
+    #[serde(default)]
+    pub thin: usize,
+    /// Standard deviation of the gap and thin-part points' offsets. Default 0.02.
+    #[serde(default = "default_narrow_std")]
+    pub narrow_std: Real,
+    /// A gap or part narrower than about twice this counts
+    /// ([`crate::sampling::is_narrow_at`]). Default 0.04 (in the unit-sphere frame).
+    #[serde(default = "default_narrow_radius")]
+    pub narrow_radius: Real,
 }
+
+fn default_narrow_std() -> Real {
+    0.02
+}
+
+fn default_narrow_radius() -> Real {
+    0.04
+}
+
+/// Candidates drawn per gap or thin-part point asked for before a mesh's search ends.
+const NARROW_TRIES_PER_POINT: usize = 16;
 
 impl Default for PrepareConfig {
     fn default() -> Self {
@@ -38,6 +68,10 @@ impl Default for PrepareConfig {
             near: 32_768,
             near_std: 0.01,
             seed: 0,
+            gap: 0,
+            thin: 0,
+            narrow_std: default_narrow_std(),
+            narrow_radius: default_narrow_radius(),
         }
     }
 }
@@ -59,6 +93,22 @@ pub fn prepare_mesh(mesh: &TriMesh, config: &PrepareConfig, seed: u64) -> Result
     let near_points = sample_near_surface(&sampler, config.near, config.near_std, &mut rng)?;
     let volume_sdf = sdf.signed_distances(&volume_points);
     let near_sdf = sdf.signed_distances(&near_points);
+    let mut narrow = |side: NarrowSide, n: usize| -> Result<(Vec<Point3>, Vec<Real>)> {
+        if n == 0 {
+            return Ok((Vec::new(), Vec::new()));
+        }
+        let config = NarrowSampling {
+            side,
+            std: config.narrow_std,
+            radius: config.narrow_radius,
+            tries_per_point: NARROW_TRIES_PER_POINT,
+        };
+        let points = sample_narrow_near_surface(&sampler, &sdf, n, &config, &mut rng)?;
+        let distances = sdf.signed_distances(&points);
+        Ok((points, distances))
+    };
+    let (gap_points, gap_sdf) = narrow(NarrowSide::Outside, config.gap)?;
+    let (thin_points, thin_sdf) = narrow(NarrowSide::Inside, config.thin)?;
     Ok(TrainingSample {
         surface_points: surface.points,
         surface_normals: surface.normals.unwrap_or_default(),
@@ -66,6 +116,10 @@ pub fn prepare_mesh(mesh: &TriMesh, config: &PrepareConfig, seed: u64) -> Result
         volume_sdf,
         near_points,
         near_sdf,
+        gap_points,
+        gap_sdf,
+        thin_points,
+        thin_sdf,
         normalization,
     })
 }

@@ -96,6 +96,15 @@ pub struct BatchConfig {
     pub volume_points: usize,
     /// Near-surface query points per shape (reference 1024).
     pub near_points: usize,
+    /// Extra near-surface query points per shape drawn from its gap points (`ggl data prepare
+    /// --gap`: just outside the surface in the narrow gaps between parts), counted in the
+    /// near-surface term with the others; a shape that has none gets ordinary near-surface
+    /// points instead. Default 0.
+    pub gap_points: usize,
+    /// Extra near-surface query points per shape drawn from its thin-part points (`ggl data
+    /// prepare --thin`: just inside the surface of thin parts), after the gap points and
+    /// counted with them. Default 0.
+    pub thin_points: usize,
     /// Surface query points per shape (reference: the input points; default 1024).
     pub surface_points: usize,
     /// Of the volume and near-surface points, how many per shape also carry the eikonal term
@@ -116,6 +125,8 @@ impl Default for BatchConfig {
             input_points: 2048,
             volume_points: 1024,
             near_points: 1024,
+            gap_points: 0,
+            thin_points: 0,
             surface_points: 1024,
             eikonal_points: 512,
             noise_std_mean: 0.005,
@@ -131,7 +142,7 @@ pub struct ShapeBatch {
     pub input: Vec<f32>,
     /// `[tokens * 3]`: farthest-point sample of the input.
     pub queries: Vec<f32>,
-    /// Query points `[(volume + near + surface) * 3]`.
+    /// Query points `[(volume + near + gap + thin + surface) * 3]`.
     pub points: Vec<f32>,
     /// Their target signed distances (0 on the surface).
     pub sdf: Vec<f32>,
@@ -207,6 +218,25 @@ pub fn draw_shape_batch<R: rand::Rng + ?Sized>(
     for i in pick(rng, s.near_points.len(), cfg.near_points) {
         push(&mut points, &s.near_points[i]);
         sdf.push(s.near_sdf[i]);
+    }
+    // Drawn only when asked for, so that runs without them keep their random stream. A shape
+    // without such points gets near-surface points in their place.
+    for (count, narrow, narrow_sdf) in [
+        (cfg.gap_points, &s.gap_points, &s.gap_sdf),
+        (cfg.thin_points, &s.thin_points, &s.thin_sdf),
+    ] {
+        if count == 0 {
+            continue;
+        }
+        let (from, from_sdf) = if narrow.is_empty() {
+            (&s.near_points, &s.near_sdf)
+        } else {
+            (narrow, narrow_sdf)
+        };
+        for i in pick(rng, from.len(), count) {
+            push(&mut points, &from[i]);
+            sdf.push(from_sdf[i]);
+        }
     }
     for i in pick(rng, s.surface_points.len(), cfg.surface_points) {
         push(&mut points, &s.surface_points[i]);

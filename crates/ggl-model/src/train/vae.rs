@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use burn::optim::AdamWConfig;
 use burn::tensor::{Device, Tensor, TensorData};
+use ggl_core::dataset::TrainingSample;
 use ggl_core::rng::{derive_seed, seeded};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
@@ -171,7 +172,7 @@ fn vae_loss(
     let d = &tc.data;
     let b = range.len();
     let share = b as f32 / batch.shapes as f32;
-    let nq = d.volume_points + d.near_points + d.surface_points;
+    let nq = d.volume_points + d.near_points + d.gap_points + d.thin_points + d.surface_points;
     let rows = |v: &[f32], per: usize| v[range.start * per..range.end * per].to_vec();
     let t3 = |v: Vec<f32>, n: usize| Tensor::<3>::from_data(TensorData::new(v, [b, n, 3]), device);
     let noise = Tensor::<3>::from_data(
@@ -194,10 +195,14 @@ fn vae_loss(
     let tokens = vae.decode_tokens_at(z, &[&points]);
     let f = vae.sdf(&tokens, points.clone());
     // The eikonal term on a subset: half from the volume points, half near the surface.
-    let (v, n) = (d.volume_points, d.near_points);
+    // The near-surface term covers the gap and thin-part points drawn after the ordinary ones.
+    let (v, n) = (
+        d.volume_points,
+        d.near_points + d.gap_points + d.thin_points,
+    );
     let (ev, en) = (
         (d.eikonal_points / 2).min(v),
-        (d.eikonal_points - d.eikonal_points / 2).min(n),
+        (d.eikonal_points - d.eikonal_points / 2).min(d.near_points),
     );
     let eik_points = Tensor::cat(
         vec![
@@ -251,6 +256,24 @@ pub fn train_vae(
         ));
     }
     let set = ShapeSet::load(data)?;
+    type Has = fn(&TrainingSample) -> bool;
+    let asked: [(&str, usize, &str, Has); 2] = [
+        ("gap_points", tc.data.gap_points, "--gap", |s| {
+            !s.gap_points.is_empty()
+        }),
+        ("thin_points", tc.data.thin_points, "--thin", |s| {
+            !s.thin_points.is_empty()
+        }),
+    ];
+    for (name, count, flag, has) in asked {
+        if count > 0 && !set.samples.iter().any(has) {
+            return Err(ModelError::InvalidSetting(format!(
+                "{name} is {count} but no shape under {} has such points (prepare them with \
+                 `ggl data prepare {flag} N`)",
+                data.display()
+            )));
+        }
+    }
     std::fs::create_dir_all(out).map_err(|e| ModelError::Io {
         path: out.into(),
         source: e,
