@@ -37,8 +37,17 @@ pub struct NarrowSampling {
 /// `2 * radius`. A plane or a side that curves away from the ball leaves it empty: the
 /// nearest surface to the ball's centre is `p` itself, at distance `radius`.
 pub fn is_narrow_at(sdf: &MeshSdf, p: &Point3, towards: &Vector3, radius: Real) -> bool {
-    let centre = p + towards * radius;
-    sdf.distance(&centre) < NARROW_TOLERANCE * radius
+    holds_other_surface(sdf.distance(&ball_centre(p, towards, radius)), radius)
+}
+
+/// The centre of the ball of [`is_narrow_at`].
+fn ball_centre(p: &Point3, towards: &Vector3, radius: Real) -> Point3 {
+    p + towards * radius
+}
+
+/// Whether the surface nearest to that ball's centre, `distance` away, lies inside the ball.
+fn holds_other_surface(distance: Real, radius: Real) -> bool {
+    distance < NARROW_TOLERANCE * radius
 }
 
 /// The fraction of the ball's radius that the nearest surface to its centre must fall below
@@ -94,13 +103,13 @@ pub fn sample_narrow_near_surface<R: Rng + ?Sized>(
                 if along < 0.0 {
                     d -= towards * (2.0 * along);
                 }
-                (p + towards * config.radius, p + d)
+                (ball_centre(&p, &towards, config.radius), p + d)
             })
             .collect();
         let centres: Vec<Point3> = candidates.iter().map(|(c, _)| *c).collect();
         let distances = sdf.distances(&centres);
         for ((_, x), dist) in candidates.iter().zip(distances) {
-            if out.len() < n && dist < NARROW_TOLERANCE * config.radius {
+            if out.len() < n && holds_other_surface(dist, config.radius) {
                 out.push(*x);
             }
         }

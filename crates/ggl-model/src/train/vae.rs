@@ -4,7 +4,6 @@ use std::path::{Path, PathBuf};
 
 use burn::optim::AdamWConfig;
 use burn::tensor::{Device, Tensor, TensorData};
-use ggl_core::dataset::TrainingSample;
 use ggl_core::rng::{derive_seed, seeded};
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
@@ -256,17 +255,22 @@ pub fn train_vae(
         ));
     }
     let set = ShapeSet::load(data)?;
-    type Has = fn(&TrainingSample) -> bool;
-    let asked: [(&str, usize, &str, Has); 2] = [
-        ("gap_points", tc.data.gap_points, "--gap", |s| {
-            !s.gap_points.is_empty()
-        }),
-        ("thin_points", tc.data.thin_points, "--thin", |s| {
-            !s.thin_points.is_empty()
-        }),
+    let asked = [
+        (
+            "gap_points",
+            tc.data.gap_points,
+            "--gap",
+            set.samples.iter().any(|s| !s.gap_points.is_empty()),
+        ),
+        (
+            "thin_points",
+            tc.data.thin_points,
+            "--thin",
+            set.samples.iter().any(|s| !s.thin_points.is_empty()),
+        ),
     ];
-    for (name, count, flag, has) in asked {
-        if count > 0 && !set.samples.iter().any(has) {
+    for (name, count, flag, present) in asked {
+        if count > 0 && !present {
             return Err(ModelError::InvalidSetting(format!(
                 "{name} is {count} but no shape under {} has such points (prepare them with \
                  `ggl data prepare {flag} N`)",
