@@ -109,6 +109,7 @@ pub fn tiny_grid_vae() -> VaeConfig {
         features: 8,
         hidden: 16,
         fine_features: 0,
+        local_frequencies: 0,
     };
     VaeConfig {
         frequencies: 4,

@@ -38,6 +38,7 @@ fn the_grid_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
         features: 16,
         hidden: 32,
         fine_features: 0,
+        local_frequencies: 0,
     };
     overfits(&VaeConfig::grid(grid, 8, 32), 300, 0.5);
 }

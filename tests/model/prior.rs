@@ -91,6 +91,7 @@ fn small_grid_vae() -> VaeConfig {
         features: 8,
         hidden: 16,
         fine_features: 0,
+        local_frequencies: 0,
     };
     VaeConfig {
         frequencies: 4,

@@ -20,6 +20,26 @@ impl PointEmbed {
         }
     }
 
+    /// An embedding whose projection starts at zero (it adds nothing until trained).
+    pub fn zeros(frequencies: usize, width: usize, device: &Device) -> Self {
+        PointEmbed {
+            linear: LinearConfig::new(6 * frequencies + 3, width)
+                .with_initializer(burn::nn::Initializer::Zeros)
+                .init(device),
+            frequencies,
+        }
+    }
+
+    /// The projection of the Fourier features (weight `[6 F + 3, width]`).
+    pub(crate) fn linear(&self) -> &Linear {
+        &self.linear
+    }
+
+    /// The same embedding with another projection of the same input size.
+    pub(crate) fn with_linear(self, linear: Linear) -> Self {
+        PointEmbed { linear, ..self }
+    }
+
     fn freqs(&self, device: &Device) -> Tensor<4> {
         let f: Vec<f32> = (0..self.frequencies)
             .map(|k| (1u32 << k) as f32 * std::f32::consts::PI)

@@ -37,7 +37,8 @@ pub struct TrainVaeArgs {
     #[arg(long)]
     pub shards: Option<usize>,
     /// Start from the weights of this VAE folder (model.bpk) instead of a fresh model, for
-    /// the parameters the two share (overrides the config's "init"; ignored with --resume).
+    /// the parameters the two share, or widened into this config's model when the folder's
+    /// grid model is narrower (overrides the config's "init"; ignored with --resume).
     #[arg(long)]
     pub init: Option<PathBuf>,
 }

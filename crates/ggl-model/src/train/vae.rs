@@ -9,11 +9,11 @@ use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::run::{WEIGHTS_FILE, write_config};
+use crate::run::{CONFIG_FILE, WEIGHTS_FILE, load_run, read_config, write_config};
 use crate::train::data::{BatchConfig, ShapeSet, draw_shape_batch};
 use crate::train::session::{LoopSettings, open_run, run_steps, sharded};
 use crate::train::{LrDecay, LrSchedule, StepReport, TrainSummary};
-use crate::vae::{Vae, VaeConfig};
+use crate::vae::{Vae, VaeConfig, check_widening};
 use crate::{ModelError, Result};
 
 /// How the VAE is trained. The loss is docs/REFERENCE.md's:
@@ -66,7 +66,10 @@ pub struct TrainVaeConfig {
     /// A VAE folder (`model.bpk` and `config.json`, as `ggl train vae` writes) whose weights
     /// start the run instead of a fresh initialisation, for parameters the two models share;
     /// parameters it lacks (a finer feature grid added to a grid model) keep their fresh
-    /// values. Ignored on resume. Default none.
+    /// values. A narrower grid model (smaller `width`, `grid.features` or `grid.hidden`, the
+    /// same latent) is widened into this one: the run starts from the same function, the new
+    /// channels unread at first (`ggl_model::vae::check_widening`). Ignored on resume.
+    /// Default none.
     pub init: Option<PathBuf>,
 }
 
@@ -97,6 +100,18 @@ impl Default for TrainVaeConfig {
             init: None,
         }
     }
+}
+
+/// Whether the `init` folder's model is narrower than `vc` (then it is widened into the
+/// run's model rather than loaded): its config names another width, feature or hidden size.
+/// A folder without a config is loaded as it is.
+fn needs_widening(dir: &Path, vc: &VaeConfig) -> Result<bool> {
+    let path = dir.join(CONFIG_FILE);
+    if !path.is_file() {
+        return Ok(false);
+    }
+    let c: VaeConfig = read_config(&path)?;
+    Ok((c.width, c.grid.features, c.grid.hidden) != (vc.width, vc.grid.features, vc.grid.hidden))
 }
 
 const COLUMNS: [&str; 7] = [
@@ -300,6 +315,13 @@ pub fn train_vae(
         vae
     });
     let vae = match (&ckpt, &tc.init) {
+        (None, Some(dir)) if needs_widening(dir, &vc)? => {
+            let (_, trained) = load_run(dir, device, |c: &VaeConfig, d| {
+                check_widening(c, &vc)?;
+                Ok(Vae::new(c, d))
+            })?;
+            vae.widened_from(&trained)?
+        }
         (None, Some(dir)) => {
             let path = dir.join(WEIGHTS_FILE);
             let bytes = std::fs::read(&path).map_err(|e| ModelError::Io {

@@ -33,6 +33,14 @@ pub struct GridConfig {
     /// so the model starts as the same model without it, and a run of one can go on as the
     /// other (`ggl train vae --init`).
     pub fine_features: usize,
+    /// Fourier frequencies (π·2^k, k < this) of each input point's offset inside its latent
+    /// cell (scaled to [-1, 1]), embedded and added to the encoder's point features; 0 (the
+    /// default) for none. Without them the encoder sees only the point's position in the box,
+    /// whose finest features (`frequencies`) vary slowly across one cell, so what lies inside
+    /// a cell (two slats and the gap between them) is hard for it to tell apart. The
+    /// embedding's projection starts at zero, so a model with them starts as the same model
+    /// without (`ggl train vae --init`).
+    pub local_frequencies: usize,
 }
 
 impl Default for GridConfig {
@@ -42,6 +50,7 @@ impl Default for GridConfig {
             features: 32,
             hidden: 64,
             fine_features: 0,
+            local_frequencies: 0,
         }
     }
 }
@@ -167,8 +176,11 @@ impl VaeConfig {
                 ));
             }
         }
-        if self.frequencies > 16 {
-            return bad(format!("frequencies {} is above 16", self.frequencies));
+        if self.frequencies > 16 || self.grid.local_frequencies > 16 {
+            return bad(format!(
+                "frequencies {} or local_frequencies {} is above 16",
+                self.frequencies, self.grid.local_frequencies
+            ));
         }
         Ok(())
     }

@@ -105,6 +105,18 @@ impl Vae {
 /// The weights file holds the architecture's own module, without the enum's variant name in
 /// the parameter paths, so that VecSet weights saved before the grid existed still load.
 impl Vae {
+    /// This model (freshly made from a wider config) starting as the same function as
+    /// `trained`, a narrower grid model ([`crate::vae::check_widening`] says which pairs fit;
+    /// the module `widen` how).
+    pub fn widened_from(self, trained: &Vae) -> Result<Self> {
+        match (self, trained) {
+            (Vae::Grid(fresh), Vae::Grid(t)) => Ok(Vae::Grid(crate::vae::widen::widen(fresh, t))),
+            _ => Err(crate::ModelError::InvalidSetting(
+                "only grid models can be widened".into(),
+            )),
+        }
+    }
+
     /// Load the weights of a model that shares this one's parameters but may lack some
     /// (a grid model without the finer grid into one with it): the missing ones keep their
     /// initialisation.

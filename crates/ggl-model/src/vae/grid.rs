@@ -22,6 +22,9 @@ use crate::vae::{Posterior, VaeConfig};
 pub struct GridVae {
     /// Fourier features of each input point, then the first layer of the point MLP.
     pub(crate) point_embed: PointEmbed,
+    /// With `local_frequencies`: Fourier features of each input point's offset inside its
+    /// latent cell, added to the point embedding (zero at the start).
+    pub(crate) local_embed: Option<PointEmbed>,
     pub(crate) point_mlp: [Linear; 2],
     pub(crate) encoder_convs: [Conv3d; 2],
     pub(crate) to_mean: Conv3d,
@@ -39,7 +42,7 @@ pub struct GridVae {
     pub(crate) query_embed: PointEmbed,
     pub(crate) mlp: [Linear; 2],
     pub(crate) to_sdf: Linear,
-    cells: usize,
+    pub(crate) cells: usize,
 }
 
 /// The decoder's latent-only part: the feature grid, one row per cell, and the finer grid
@@ -92,6 +95,23 @@ fn xyz(x: &Tensor<3>) -> Vec<f32> {
         .into_data()
         .try_to_vec::<f32>()
         .expect("f32 points")
+}
+
+/// Each point's offset inside the latent cell it falls in, per axis in [-1, 1] (-1 at the
+/// cell's lower face); points outside the box get the offset of the nearest cell's face.
+///
+/// # Shapes
+/// - `points`: `[B, N, 3]`, output: `[B, N, 3]`
+fn cell_offsets(points: &Tensor<3>, r: usize) -> Tensor<3> {
+    let offsets: Vec<f32> = xyz(points)
+        .into_iter()
+        .map(|v| {
+            let u = ((v + 1.0) * 0.5 * r as f32).clamp(0.0, r as f32);
+            let cell = (u.floor()).min(r as f32 - 1.0);
+            2.0 * (u - cell) - 1.0
+        })
+        .collect();
+    Tensor::<3>::from_data(TensorData::new(offsets, points.dims()), &points.device())
 }
 
 /// The cell of `[-1, 1]` that coordinate `v` falls in, on `r` cells; `None` outside.
@@ -167,6 +187,8 @@ impl GridVae {
         let fine = g.fine_features;
         GridVae {
             point_embed: PointEmbed::new(config.frequencies, w, device),
+            local_embed: (g.local_frequencies > 0)
+                .then(|| PointEmbed::zeros(g.local_frequencies, w, device)),
             point_mlp: [lin(w, w), lin(w, w)],
             encoder_convs: [conv(w, w, 3, device), conv(w, w, 3, device)],
             to_mean: conv(w, c, 1, device),
@@ -200,8 +222,11 @@ impl GridVae {
             counts[s] += 1.0;
         }
         let inv: Vec<f32> = counts.iter().map(|&c| 1.0 / c.max(1.0)).collect();
-        let mut h = relu(self.point_embed.forward(points));
-        h = relu(self.point_mlp[0].forward(h));
+        let mut h = self.point_embed.forward(points.clone());
+        if let Some(local) = &self.local_embed {
+            h = h + local.forward(cell_offsets(&points, self.cells));
+        }
+        h = relu(self.point_mlp[0].forward(relu(h)));
         let h = self.point_mlp[1].forward(h);
         let w = h.dims()[2];
         let slots = slots.into_iter().map(|s| s as i64).collect();
@@ -672,4 +697,31 @@ fn matmul_weight(t: Tensor<3>, l: &Linear) -> Tensor<3> {
     let w = l.weight.val();
     let o = w.dims()[1];
     t.reshape([b * k, i]).matmul(w).reshape([b, k, o])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A point's offset is -1 at its cell's lower face, 0 at its centre, near 1 at its upper
+    /// face; the box's upper face and points outside take the nearest cell's face.
+    #[test]
+    fn cell_offsets_run_across_each_cell() {
+        let device = Device::flex();
+        // 4 cells over [-1, 1]: cells 0.5 wide, the second from -0.5 to 0.
+        let xs = [-0.5, -0.25, -0.01, 1.0, 1.5, -3.0];
+        let flat: Vec<f32> = xs.iter().flat_map(|&x| [x, 0.0, 0.0]).collect();
+        let points = Tensor::<3>::from_data(TensorData::new(flat, [1, xs.len(), 3]), &device);
+        let got = cell_offsets(&points, 4)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        let along_x: Vec<f32> = got.chunks(3).map(|p| p[0]).collect();
+        let want = [-1.0, 0.0, 0.96, 1.0, 1.0, -1.0];
+        for (g, w) in along_x.iter().zip(want) {
+            assert!((g - w).abs() < 1e-5, "{along_x:?} against {want:?}");
+        }
+        // y = 0 is the lower face of cell 2.
+        assert!(got.chunks(3).all(|p| (p[1] + 1.0).abs() < 1e-6));
+    }
 }

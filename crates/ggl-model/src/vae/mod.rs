@@ -8,6 +8,7 @@ mod model;
 mod oracle;
 mod queries;
 mod sparse_conv;
+mod widen;
 
 pub use config::{GridConfig, VaeArchitecture, VaeConfig};
 pub use decoder::VecSetTokens;
@@ -16,6 +17,7 @@ pub use grid::{FeatureGrid, GridVae};
 pub use model::{Posterior, VecSetVae};
 pub use oracle::LatentOracle;
 pub use queries::fps_queries;
+pub use widen::check_widening;
 
 /// Helpers for tests and benches.
 pub mod testing {
@@ -85,6 +87,19 @@ pub mod testing {
             && let Some(proj) = &mut g.fine_proj
         {
             proj.weight = deterministic(&proj.weight, seed, 2.5, 0.5);
+        }
+        vae
+    }
+
+    /// Give the encoder's in-cell embedding (zero-initialised) deterministic non-zero
+    /// weights, so that tests see it (none without one).
+    pub fn randomise_local_embed(mut vae: Vae, seed: u64) -> Vae {
+        if let Vae::Grid(g) = &mut vae
+            && let Some(local) = g.local_embed.take()
+        {
+            let mut linear = local.linear().clone();
+            linear.weight = deterministic(&linear.weight, seed, 0.77, 0.5);
+            g.local_embed = Some(local.with_linear(linear));
         }
         vae
     }
