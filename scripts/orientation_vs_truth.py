@@ -1,12 +1,12 @@
 """How well estimated normals are oriented: the share of points whose normal points the way
 the true surface's does, for ggl's orientation and for Open3D's, on the same scans.
 
-    GGL=target/release/ggl python scripts/orientation_vs_truth.py SCANS_DIR MESHES_DIR [PENALTY ...]
+    GGL=target/release/ggl python scripts/orientation_vs_truth.py SCANS_DIR MESHES_DIR [PENALTY[:VIEWS] ...]
 
 SCANS_DIR holds scans `<id>.ply` (e.g. runs/bench/out/sparse/scans after `ggl bench`),
 MESHES_DIR the ground truth `<category>/<id>.ply` (the `ggl data synth` folder). For each
-scan: ggl's normals by `ggl normals --off-plane-penalty PENALTY` at each PENALTY (default 0
-and 1), Open3D 0.20's `estimate_normals(KNN 30)` and
+scan: ggl's normals by `ggl normals --off-plane-penalty PENALTY --visibility-views VIEWS` at
+each setting (VIEWS 0 when left out; default 0:0, 1:0 and 1:64), Open3D 0.20's `estimate_normals(KNN 30)` and
 `orient_normals_consistent_tangent_plane(30)`; the true normal of a point is that of the
 nearest triangle of the mesh. A whole flipped cloud counts as agreeing (Poisson flips an
 inward field). Prints one line per scan and the means. Needs open3d (see
@@ -37,7 +37,7 @@ def agreement(normals, truth):
 
 def main():
     scans, meshes = sys.argv[1], sys.argv[2]
-    penalties = sys.argv[3:] or ["0", "1"]
+    settings = [a if ":" in a else a + ":0" for a in sys.argv[3:]] or ["0:0", "1:0", "1:64"]
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
     ggl = os.environ.get("GGL", os.path.join("target", "release", "ggl"))
     rows = []
@@ -48,10 +48,12 @@ def main():
             points = np.asarray(cloud.points)
             truth = true_normals(os.path.join(meshes, sid.split("-")[0], sid + ".ply"), points)
             row = []
-            for p in penalties:
-                out = os.path.join(tmp, f"{sid}-{p}.ply")
+            for setting in settings:
+                p, views = setting.split(":")
+                out = os.path.join(tmp, f"{sid}-{p}-{views}.ply")
                 subprocess.run([ggl, "normals", "--input", scan, "--output", out,
-                                "--off-plane-penalty", p], check=True, stdout=subprocess.DEVNULL)
+                                "--off-plane-penalty", p, "--visibility-views", views],
+                               check=True, stdout=subprocess.DEVNULL)
                 ours = o3d.io.read_point_cloud(out)
                 assert np.allclose(np.asarray(ours.points), points, atol=1e-5)
                 row.append(agreement(np.asarray(ours.normals), truth))
@@ -60,7 +62,7 @@ def main():
             row.append(agreement(np.asarray(cloud.normals), truth))
             rows.append(row)
             print(sid, len(points), " ".join(f"{v:.3f}" for v in row))
-    names = [f"ggl penalty {p}" for p in penalties] + ["open3d"]
+    names = [f"ggl penalty {s.replace(':', ' views ')}" for s in settings] + ["open3d"]
     means = np.mean(rows, axis=0)
     print("mean over", len(rows), "scans:", ", ".join(f"{n} {m:.3f}" for n, m in zip(names, means)))
 

@@ -2,7 +2,8 @@
 
 use ggl_core::PointCloud;
 use ggl_core::math::{Point3, Real, Vector3};
-use ggl_core::surface::normals::{estimate_normals, knn_graph, orient_normals};
+use ggl_core::surface::normals::{estimate_normals, knn_graph, orient_normals, oriented_normals};
+use ggl_core::surface::visibility::VisibilityConfig;
 use ggl_core::surface::{PoissonConfig, poisson_reconstruct};
 
 /// `n` points spread evenly over a sphere of radius `r` (a Fibonacci lattice).
@@ -103,6 +104,105 @@ fn normals_of_a_thin_slab_keep_its_two_faces_apart() {
         plain < 0.9,
         "Hoppe's weight alone already orients {plain}: the test shows nothing"
     );
+}
+
+/// A slab thinner than the scan noise across it (faces 0.02 apart, noise 0.02): its points form
+/// one sheet, and a spanning tree gives the whole sheet one side, so the underside's normals
+/// point into the slab (a fit to them fills the space under it). The views from around the
+/// cloud see the lowest points from below and turn their normals down.
+#[test]
+fn views_turn_the_underside_of_a_sheet_thinner_than_the_noise_down() {
+    use rand::RngExt;
+    use rand_distr::{Distribution, Normal};
+    let (mut pts, _) = slab_points(6000, 1.0, 0.02);
+    let mut rng = ggl_core::rng::seeded(9);
+    let noise = Normal::new(0.0, 0.02).unwrap();
+    for p in &mut pts {
+        p.z += noise.sample(&mut rng);
+        // Keep the draw count fixed per point.
+        let _: Real = rng.random();
+    }
+    // The points of the middle of the sheet, by height: the lowest and the highest quarter.
+    let mut inner: Vec<usize> = (0..pts.len())
+        .filter(|&i| pts[i].x.abs() < 0.4 && pts[i].y.abs() < 0.4)
+        .collect();
+    inner.sort_by(|&a, &b| pts[a].z.total_cmp(&pts[b].z));
+    let quarter = inner.len() / 4;
+    let (lowest, highest) = (&inner[..quarter], &inner[inner.len() - quarter..]);
+    let sides = |views: usize| {
+        let config = VisibilityConfig {
+            views,
+            ..Default::default()
+        };
+        let n = oriented_normals(&pts, 30, 1.0, &config).unwrap();
+        // The orientation as a whole is free: measure against the highest quarter's side.
+        let up = highest.iter().filter(|&&i| n[i].z > 0.0).count() as Real / quarter as Real;
+        let sign: Real = if up >= 0.5 { 1.0 } else { -1.0 };
+        let top_out = highest.iter().filter(|&&i| sign * n[i].z > 0.0).count();
+        let bottom_out = lowest.iter().filter(|&&i| sign * n[i].z < 0.0).count();
+        (
+            top_out as Real / quarter as Real,
+            bottom_out as Real / quarter as Real,
+        )
+    };
+    let (tree_top, tree_bottom) = sides(0);
+    let (seen_top, seen_bottom) = sides(64);
+    eprintln!(
+        "outward: spanning tree top {tree_top:.3} bottom {tree_bottom:.3}; with views top {seen_top:.3} bottom {seen_bottom:.3}"
+    );
+    assert!(
+        tree_bottom < 0.2,
+        "the spanning tree already turns {tree_bottom} of the underside down: the test shows nothing"
+    );
+    assert!(
+        seen_bottom > 0.4,
+        "with views only {seen_bottom} of the underside points down"
+    );
+    assert!(
+        seen_top > 0.9,
+        "with views only {seen_top} of the top points up"
+    );
+}
+
+/// A closed surface with noise across it and a gap (a sphere with its top cap unscanned): the
+/// points at the inner edge of the noise are hidden from every view outside and seen from
+/// inside through the gap. Without `min_seen` the views turn many of them inward; with the
+/// default, which asks that most views behind a point see it, hardly any.
+#[test]
+fn views_leave_a_noisy_sphere_seen_through_a_gap_outward() {
+    use rand_distr::{Distribution, Normal};
+    let mut rng = ggl_core::rng::seeded(5);
+    let noise = Normal::new(0.0, 0.01).unwrap();
+    let dirs: Vec<Vector3> = sphere_points(8000, 1.0)
+        .iter()
+        .map(|p| (p.coords - Vector3::new(0.0, 0.0, 0.1)).normalize())
+        .filter(|d| d.y < 0.8)
+        .collect();
+    let pts: Vec<Point3> = dirs
+        .iter()
+        .map(|d| Point3::from(*d * (0.5 + noise.sample(&mut rng))))
+        .collect();
+    let inward = |min_seen: Real| {
+        let config = VisibilityConfig {
+            min_seen,
+            ..Default::default()
+        };
+        let n = oriented_normals(&pts, 30, 1.0, &config).unwrap();
+        let out = pts
+            .iter()
+            .zip(&n)
+            .filter(|(p, n)| n.dot(&p.coords) > 0.0)
+            .count();
+        // The orientation as a whole is free.
+        out.min(pts.len() - out) as Real / pts.len() as Real
+    };
+    let (loose, default) = (inward(0.0), inward(VisibilityConfig::default().min_seen));
+    eprintln!("share turned against the rest: min_seen 0 {loose:.3}, default {default:.3}");
+    assert!(
+        loose > 0.05,
+        "without min_seen only {loose} turn: the test shows nothing"
+    );
+    assert!(default < 0.01, "with the default {default} turn inward");
 }
 
 #[test]

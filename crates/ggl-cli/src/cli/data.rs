@@ -182,6 +182,14 @@ pub struct NormalsArgs {
     /// a thin part); 0 is Hoppe's minimum spanning tree alone.
     #[arg(long, default_value_t = 1.0)]
     pub off_plane_penalty: f32,
+    /// Virtual cameras around the cloud whose views flip the normals they see from their other
+    /// side (the far face of a thin part that the spanning tree gave the near face's side); 0
+    /// orients by the spanning tree alone.
+    #[arg(long, default_value_t = 64)]
+    pub visibility_views: usize,
+    /// Least share of the views behind a point that must see it for its normal to flip.
+    #[arg(long, default_value_t = 0.4)]
+    pub visibility_min_seen: f32,
 }
 
 #[derive(Debug, Args)]

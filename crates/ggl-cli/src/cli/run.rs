@@ -109,6 +109,12 @@ pub struct FitArgs {
     /// (input, DiffCD's default); none (off).
     #[arg(long, value_enum)]
     pub igr_normals: Option<FitNormals>,
+    /// IGR and DiffCD: virtual cameras around the cloud that flip the estimated normals they
+    /// see from their other side (the far face of a thin part: without this a table top's
+    /// underside points up and the top swells into a slab); 0 orients by the spanning tree
+    /// alone.
+    #[arg(long, default_value_t = 64)]
+    pub igr_visibility_views: usize,
     /// IGR and DiffCD: weight tau of the normal term (IGR's paper: 1).
     #[arg(long, default_value_t = 1.0)]
     pub igr_tau: f32,
@@ -135,6 +141,11 @@ pub struct PoissonArgs {
     /// (across a thin part); 0 is Hoppe's minimum spanning tree alone.
     #[arg(long, default_value_t = 1.0)]
     pub poisson_off_plane_penalty: f32,
+    /// Poisson: virtual cameras around the cloud that flip the estimated normals they see
+    /// from their other side (the far face of a thin part); 0 orients by the spanning tree
+    /// alone.
+    #[arg(long, default_value_t = 64)]
+    pub poisson_visibility_views: usize,
     /// Poisson: the function at the box's faces: held at the outside value (dirichlet), or
     /// free (neumann, where an open region's surface may run out to the box).
     #[arg(long, value_enum, default_value_t = PoissonBoundary::Dirichlet)]

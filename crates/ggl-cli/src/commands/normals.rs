@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use ggl_core::io::{read_point_cloud, write_point_cloud};
 use ggl_core::surface::normals::oriented_normals;
+use ggl_core::surface::visibility::VisibilityConfig;
 
 use crate::cli::NormalsArgs;
 
@@ -17,8 +18,18 @@ pub fn run(args: &NormalsArgs) -> anyhow::Result<ExitCode> {
     }
     let started = Instant::now();
     let mut cloud = read_point_cloud(&args.input)?;
-    let normals = oriented_normals(&cloud.points, args.neighbors, args.off_plane_penalty)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+    let visibility = VisibilityConfig {
+        views: args.visibility_views,
+        min_seen: args.visibility_min_seen,
+        ..Default::default()
+    };
+    let normals = oriented_normals(
+        &cloud.points,
+        args.neighbors,
+        args.off_plane_penalty,
+        &visibility,
+    )
+    .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
     cloud.normals = Some(normals);
     write_point_cloud(&args.output, &cloud)?;
     println!(

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use ggl_core::io::{read_point_cloud, write_mesh};
 use ggl_core::sampler::Method;
+use ggl_core::surface::visibility::VisibilityConfig;
 use ggl_model::fit::{IgrFitConfig, SdfNetConfig, reconstruct_igr};
 
 use crate::cli::ReconstructArgs;
@@ -40,6 +41,10 @@ pub fn config(args: &ReconstructArgs) -> IgrFitConfig {
         lr_half_life: fit.igr_half_life.unwrap_or(d.lr_half_life),
         mu: args.mu,
         normals: fit.igr_normals.unwrap_or(d.normals),
+        visibility: VisibilityConfig {
+            views: fit.igr_visibility_views,
+            ..d.visibility
+        },
         tau: fit.igr_tau,
         seed: args.seed,
         ..d

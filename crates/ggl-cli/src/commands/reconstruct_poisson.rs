@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use ggl_core::io::{read_point_cloud, write_mesh};
+use ggl_core::surface::visibility::VisibilityConfig;
 use ggl_core::surface::{PoissonConfig, poisson_reconstruct};
 
 use crate::cli::ReconstructArgs;
@@ -20,6 +21,10 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         screening: args.poisson.poisson_screening,
         neighbors: args.poisson.poisson_neighbors,
         off_plane_penalty: args.poisson.poisson_off_plane_penalty,
+        visibility: VisibilityConfig {
+            views: args.poisson.poisson_visibility_views,
+            ..Default::default()
+        },
         boundary: args.poisson.poisson_boundary,
         trim_quantile: args.poisson.poisson_trim,
         use_input_normals: !args.poisson.poisson_estimate_normals,

@@ -5,5 +5,6 @@
 pub mod normals;
 mod poisson;
 mod poisson_level;
+pub mod visibility;
 
 pub use poisson::{PoissonBoundary, PoissonConfig, PoissonReport, poisson_reconstruct};

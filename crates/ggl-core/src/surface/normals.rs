@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::math::{Point3, Real, Vector3};
 use crate::metrics::NearestNeighbors;
+use crate::surface::visibility::{VisibilityConfig, flip_by_visibility, median_spacing};
 
 /// Each point's `k` nearest neighbours (itself excluded), nearest first, with distances.
 pub fn knn_graph(points: &[Point3], k: usize) -> Result<Vec<Vec<(usize, Real)>>> {
@@ -148,19 +149,23 @@ pub fn orient_normals(
     }
 }
 
-/// Normals for a bare cloud, as screened Poisson makes them: checked ([`check_cloud`]),
-/// estimated over each point's `neighbors` nearest ([`estimate_normals`]) and oriented
-/// ([`orient_normals`] with `off_plane_penalty`), the whole pointing outward from the cloud's
-/// highest point up.
+/// Normals for a bare cloud: checked ([`check_cloud`]), estimated over each point's
+/// `neighbors` nearest ([`estimate_normals`]), oriented ([`orient_normals`] with
+/// `off_plane_penalty`), the whole pointing outward from the cloud's highest point up, and then
+/// flipped where views from around the cloud see them from their other side
+/// ([`flip_by_visibility`]; `visibility.views == 0` skips it).
 pub fn oriented_normals(
     points: &[Point3],
     neighbors: usize,
     off_plane_penalty: Real,
+    visibility: &VisibilityConfig,
 ) -> Result<Vec<Vector3>> {
+    visibility.validate()?;
     check_cloud(points, neighbors + 1)?;
     let graph = knn_graph(points, neighbors)?;
     let mut normals = estimate_normals(points, &graph);
     orient_normals(points, &mut normals, &graph, off_plane_penalty);
+    flip_by_visibility(points, &mut normals, median_spacing(&graph), visibility)?;
     Ok(normals)
 }
 

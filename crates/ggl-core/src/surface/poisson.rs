@@ -20,6 +20,7 @@ use crate::metrics::NearestNeighbors;
 use crate::shape::{PointCloud, TriMesh};
 use crate::surface::normals::{check_cloud, estimate_normals, knn_graph, orient_normals};
 use crate::surface::poisson_level::{Lattice, Samples, System};
+use crate::surface::visibility::{VisibilityConfig, flip_by_visibility, median_spacing};
 
 /// What the indicator function does at the faces of the box (PoissonRecon's `--bType`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -59,6 +60,10 @@ pub struct PoissonConfig {
     /// of a thin part from taking each other's orientation. 0 is Hoppe's weight alone.
     /// Default 1.
     pub off_plane_penalty: Real,
+    /// The orientation's views from around the cloud, which flip estimated normals seen from
+    /// their other side ([`crate::surface::visibility::flip_by_visibility`]; `views` 0 turns
+    /// it off). Default 64 views.
+    pub visibility: VisibilityConfig,
     /// Use the cloud's own normals where it has them, as they are. Default true.
     pub use_input_normals: bool,
     /// Remove the mesh's vertices whose sample density is below this quantile of all
@@ -85,6 +90,7 @@ impl Default for PoissonConfig {
             screening: 4.0,
             neighbors: 30,
             off_plane_penalty: 1.0,
+            visibility: VisibilityConfig::default(),
             use_input_normals: true,
             trim_quantile: 0.0,
             boundary: PoissonBoundary::Dirichlet,
@@ -124,6 +130,7 @@ impl PoissonConfig {
                 self.off_plane_penalty
             ));
         }
+        self.visibility.validate()?;
         if !(0.0..1.0).contains(&self.trim_quantile) {
             return bad(format!(
                 "the trim quantile must be in [0, 1), got {}",
@@ -166,6 +173,7 @@ pub fn poisson_reconstruct(
         _ => {
             let mut n = estimate_normals(points, &graph);
             orient_normals(points, &mut n, &graph, config.off_plane_penalty);
+            flip_by_visibility(points, &mut n, median_spacing(&graph), &config.visibility)?;
             (n, true)
         }
     };

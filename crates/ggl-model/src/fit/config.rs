@@ -1,5 +1,6 @@
 //! The settings of a per-shape fit ([`crate::fit::fit_igr`]): IGR's and DiffCD's.
 
+use ggl_core::surface::visibility::VisibilityConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::fit::net::SdfNetConfig;
@@ -11,8 +12,9 @@ use crate::{ModelError, Result};
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum FitNormals {
     /// The cloud's own normals when it has them; otherwise normals estimated over each
-    /// point's nearest neighbours and oriented by a spanning tree
-    /// ([`ggl_core::surface::normals::oriented_normals`], as for screened Poisson). Without
+    /// point's nearest neighbours, oriented by a spanning tree as for screened Poisson and
+    /// flipped where views from around the cloud see them from their other side
+    /// ([`ggl_core::surface::normals::oriented_normals`]). Without
     /// normals IGR's loss holds the zero set to the points but nothing keeps it away from
     /// where there are none, and on thin or open shapes it leaves sheets there.
     Estimate,
@@ -51,6 +53,10 @@ pub struct IgrFitConfig {
     /// The orientation's penalty on a neighbour off a point's tangent plane (as screened
     /// Poisson's). Default 1.
     pub off_plane_penalty: f32,
+    /// The orientation's views from around the cloud, which flip estimated normals seen
+    /// from their other side (the far face of a thin part; `views` 0 turns it off). Default
+    /// 64 views.
+    pub visibility: VisibilityConfig,
     /// Threads each step's points are split over. Default 2.
     pub shards: usize,
     /// The neighbour whose distance is a point's jitter for the eikonal samples (IGR: 50).
@@ -88,6 +94,7 @@ impl Default for IgrFitConfig {
             normals: FitNormals::Estimate,
             normal_neighbors: 30,
             off_plane_penalty: 1.0,
+            visibility: VisibilityConfig::default(),
             shards: 2,
             jitter_neighbor: 50,
             uniform_fraction: 0.125,
@@ -138,6 +145,9 @@ impl IgrFitConfig {
         }
         if !(self.off_plane_penalty.is_finite() && self.off_plane_penalty >= 0.0) {
             return bad("the off-plane penalty must be finite and non-negative");
+        }
+        if let Err(e) = self.visibility.validate() {
+            return bad(&e.to_string());
         }
         if !(0.0..=4.0).contains(&self.uniform_fraction) || self.jitter_neighbor == 0 {
             return bad("uniform_fraction must be in 0..=4 and jitter_neighbor at least 1");

@@ -86,6 +86,7 @@ fn fit_normals(
                 &cloud.points,
                 config.normal_neighbors,
                 config.off_plane_penalty,
+                &config.visibility,
             )?),
             "estimated",
         ),
