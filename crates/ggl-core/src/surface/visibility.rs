@@ -156,16 +156,20 @@ fn view_votes(
     let centre = |i: isize, j: isize| -> (Real, Real) {
         (lo_a + (i as Real + 0.5) * h, lo_b + (j as Real + 0.5) * h)
     };
+    // Each normal in the view's frame, once: (n . a, n . b, n . view).
+    let frame_normals: Vec<(Real, Real, Real)> = normals
+        .iter()
+        .map(|n| (n.dot(&a), n.dot(&b), n.dot(view)))
+        .collect();
     // The depth of point k's tangent plane at image position (u, w); its own depth when the
     // plane is seen edge-on.
     let plane_depth = |k: usize, u: Real, w: Real| -> Real {
         let (pu, pw, pd) = coords[k];
-        let n = &normals[k];
-        let nv = n.dot(view);
+        let (na, nb, nv) = frame_normals[k];
         if nv.abs() < config.min_facing {
             return pd;
         }
-        pd - (n.dot(&a) * (u - pu) + n.dot(&b) * (w - pw)) / nv
+        pd - (na * (u - pu) + nb * (w - pw)) / nv
     };
     // The camera looks along `view`: the nearest surface of a pixel has the least depth.
     let mut nearest = vec![Real::MAX; nx * ny];
@@ -185,7 +189,7 @@ fn view_votes(
     let tolerance = config.tolerance * spacing;
     (0..points.len())
         .map(|k| {
-            let c = normals[k].dot(view);
+            let c = frame_normals[k].2;
             let facing = c.abs();
             if facing < config.min_facing {
                 return 0.0;
