@@ -86,3 +86,27 @@ fn render_writes_a_png_of_the_asked_size() {
         .arg(repo_file("assets/meshes/torus.ply")));
     assert_clean_failure(&out, &stderr, "--labels has 1 names for 2 files");
 }
+
+/// A reader that closes standard output early (`ggl scan ... | head -0`) is not an error: the
+/// scan is still written, the exit status is success and nothing panics.
+#[test]
+fn a_closed_standard_output_does_not_stop_a_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let cloud = dir.path().join("scan.ply");
+    let mut child = ggl()
+        .args(["scan", "--mode", "sparse", "--input"])
+        .arg(repo_file("assets/meshes/torus.ply"))
+        .arg("--out")
+        .arg(&cloud)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("ggl runs");
+    // Close the reading end before ggl has scanned anything, so its one line meets a closed pipe.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(ggl_core::io::read_point_cloud(&cloud).unwrap().len() > 100);
+}

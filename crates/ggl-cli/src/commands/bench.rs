@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -96,8 +97,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         grid_picture(&layout, &shapes, &cfg, args.pictures)?
             .write_png(&layout.root().join("grid.png"))?;
     }
-    println!("{table}");
-    println!(
+    say!("{table}");
+    say!(
         "wrote table.md, bench.json{} to {} in {:.0} s",
         if args.pictures > 0 {
             " and grid.png"

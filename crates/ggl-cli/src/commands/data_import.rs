@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::dataset::furniture::{ImportConfig, import_catalog};
@@ -26,7 +27,7 @@ pub fn run(args: &ImportFurnitureArgs) -> anyhow::Result<ExitCode> {
         for s in &report.skipped {
             eprintln!("skipped {} ({}): {}", s.id, s.name, s.reason);
         }
-        println!(
+        say!(
             "{collection}: imported {}, skipped {}, {} models of no known category",
             report.imported.len(),
             report.skipped.len(),
@@ -45,7 +46,7 @@ pub fn run(args: &ImportFurnitureArgs) -> anyhow::Result<ExitCode> {
         "skipped": skipped,
     });
     write_json_atomically(&args.out.join("index.json"), &index)?;
-    println!(
+    say!(
         "wrote {} meshes and index.json into {}",
         imported.len(),
         args.out.display()

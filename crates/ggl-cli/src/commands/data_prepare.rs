@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::dataset::{PrepareConfig, list_mesh_files, prepare_directory};
@@ -69,7 +70,7 @@ pub fn run(args: &PrepareArgs) -> anyhow::Result<ExitCode> {
         .collect();
     let manifest = json!({ "config": config, "samples": done, "failed": failed });
     write_json_atomically(&args.out.join("manifest.json"), &manifest)?;
-    println!(
+    say!(
         "prepared {} of {} meshes into {}",
         done.len(),
         outcomes.len(),

@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -31,9 +32,15 @@ pub fn run(args: &SignsArgs) -> anyhow::Result<ExitCode> {
         near_std: args.near_std,
         seed: args.seed,
     };
-    println!(
+    say!(
         "{:<40} {:>8} {:>5} {:>14} | {:>15} | {:>15} | {:>15}",
-        "mesh", "tris", "parts", "default rule", "default", "pseudo-normal", "winding number"
+        "mesh",
+        "tris",
+        "parts",
+        "default rule",
+        "default",
+        "pseudo-normal",
+        "winding number"
     );
     let pct = |a: &ggl_core::dataset::Agreement| {
         format!("{:6.2}% {:6.2}%", 100.0 * a.volume, 100.0 * a.near)
@@ -47,7 +54,7 @@ pub fn run(args: &SignsArgs) -> anyhow::Result<ExitCode> {
         match check {
             Ok(c) => {
                 let name = file.file_name().unwrap_or_default().to_string_lossy();
-                println!(
+                say!(
                     "{:<40} {:>8} {:>5} {:>14} | {} | {} | {}",
                     name,
                     c.triangles,
@@ -67,7 +74,7 @@ pub fn run(args: &SignsArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    println!(
+    say!(
         "agreement of the default sign with the exact winding number (uniform, near-surface): \
          lowest {:.2}% / {:.2}% over {} meshes",
         100.0 * worst_volume,

@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 
 use anyhow::Context;
@@ -58,7 +59,7 @@ pub fn run(args: &SynthArgs) -> anyhow::Result<ExitCode> {
     index.insert(entries);
     index.write(&index_path)?;
     let secs = started.elapsed().as_secs_f64();
-    println!(
+    say!(
         "wrote {} shapes to {} in {:.1} s ({:.2} s per shape); index.json lists {}",
         keys.len(),
         args.out.display(),

@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -44,7 +45,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         },
         derive_seed(args.seed, &format!("demo-scan/{}", key.id())),
     )?;
-    println!(
+    say!(
         "{}: {} scan, {} points{}",
         key.id(),
         args.mode,
@@ -104,13 +105,13 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {
         "loss_trace": r.trace,
     });
     write_json_atomically(&o("report.json"), &report)?;
-    println!(
+    say!(
         "CD x100 {:.3}  CA {} deg  F@0.02 {:.3}",
         m.cd_x100,
         m.ca_deg.map_or("n/a".into(), |a| format!("{a:.2}")),
         m.fscore
     );
-    println!(
+    say!(
         "wrote scan.ply, mesh.ply, ground_truth.ply, report.json and demo.png to {} in {:.0} s \
          (sampling {:.0} s at {:.3} s/step, meshing {:.1} s)",
         args.out.display(),

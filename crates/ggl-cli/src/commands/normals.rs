@@ -1,5 +1,6 @@
 //! `ggl normals`: a cloud's normals estimated and oriented, no model.
 
+use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -32,7 +33,7 @@ pub fn run(args: &NormalsArgs) -> anyhow::Result<ExitCode> {
     .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
     cloud.normals = Some(normals);
     write_point_cloud(&args.output, &cloud)?;
-    println!(
+    say!(
         "wrote {} ({} points with oriented normals) in {:.2} s",
         args.output.display(),
         cloud.len(),

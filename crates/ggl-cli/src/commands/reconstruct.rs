@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -179,7 +180,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
             &cloud.points,
             SPREAD_COVERED * frame.scale,
         )?;
-        println!(
+        say!(
             "spread of {} samples: {:.4} on average where the input has points, {:.4} elsewhere \
              ({} and {} vertices)",
             results.len(),
@@ -246,7 +247,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
         write_json_atomically(path, &report)?;
     }
     let r = &results[0];
-    println!(
+    say!(
         "wrote {} ({} vertices, {} triangles) in {:.1} s: sampling {:.1} s ({:.3} s/step), meshing {:.1} s",
         args.output.display(),
         r.mesh.vertices.len(),

@@ -1,6 +1,7 @@
 //! `ggl reconstruct --sampler igr|diffcd`: a neural signed distance fitted to the cloud alone,
 //! with IGR's loss or DiffCD's.
 
+use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -78,7 +79,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     }
     let total = started.elapsed().as_secs_f64();
     write_fit_report(args, cloud.len(), &cfg, &report, &mesh, total)?;
-    println!(
+    say!(
         "wrote {} ({} vertices, {} triangles) in {:.1} s: {name} fit {:.1} s ({} steps, normals: {}), meshing {:.1} s",
         args.output.display(),
         mesh.vertices.len(),

@@ -1,5 +1,6 @@
 //! `ggl reconstruct --sampler poisson`: screened Poisson reconstruction, no learned model.
 
+use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -40,7 +41,7 @@ pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     }
     let total = started.elapsed().as_secs_f64();
     write_fit_report(args, cloud.len(), &config, &report, &mesh, total)?;
-    println!(
+    say!(
         "wrote {} ({} vertices, {} triangles) in {:.2} s by screened Poisson (depth {}, {} normals)",
         args.output.display(),
         mesh.vertices.len(),

@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::io::{Shape, read_mesh, read_point_cloud, read_shape};
@@ -93,7 +94,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         render_panels(&panels, &config)
     };
     image.write_png(&args.out)?;
-    println!(
+    say!(
         "wrote {} ({}x{})",
         args.out.display(),
         image.width,

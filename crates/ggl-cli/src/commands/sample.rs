@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -92,7 +93,7 @@ pub fn run(args: &SampleArgs) -> anyhow::Result<ExitCode> {
         "total_seconds": started.elapsed().as_secs_f64(),
     });
     write_json_atomically(&args.out.join("report.json"), &doc)?;
-    println!(
+    say!(
         "wrote {ok} of {} shapes, grid.png and report.json to {} in {:.1} s",
         args.count,
         args.out.display(),

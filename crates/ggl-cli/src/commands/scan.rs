@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::io::{read_mesh, write_json_atomically, write_point_cloud};
@@ -28,7 +29,7 @@ pub fn run(args: &ScanArgs) -> anyhow::Result<ExitCode> {
         v["output"] = serde_json::json!(args.out);
         write_json_atomically(path, &v)?;
     }
-    println!(
+    say!(
         "{} scan of {}: {} points from {} viewpoints{}",
         args.mode,
         args.input.display(),

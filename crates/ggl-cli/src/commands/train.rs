@@ -1,3 +1,4 @@
+use crate::output::say;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -120,7 +121,7 @@ fn with_progress(
     let pb = bar(steps);
     let summary = train(&mut report(&pb))?;
     pb.finish_and_clear();
-    println!(
+    say!(
         "trained {what} for {} steps ({:.0} s of training); final loss {:.4}; run folder {}",
         summary.steps,
         summary.seconds,
@@ -178,11 +179,15 @@ fn sigma_losses(args: &TrainPriorArgs, held_out: &Path, input_points: usize) -> 
         |data: &Path| prior_sigma_losses(&args.vae, &args.run.out, data, &config, &device);
     let held = measure(held_out)?;
     let train = measure(&args.run.data)?;
-    println!("sigma     held-out loss   training loss   held-out eps MSE (untrained)");
+    say!("sigma     held-out loss   training loss   held-out eps MSE (untrained)");
     for (h, t) in held.iter().zip(&train) {
-        println!(
+        say!(
             "{:<8}  {:>13.4}   {:>13.4}   {:.4} ({:.4})",
-            h.sigma, h.weighted, t.weighted, h.eps_mse, h.untrained_eps_mse
+            h.sigma,
+            h.weighted,
+            t.weighted,
+            h.eps_mse,
+            h.untrained_eps_mse
         );
     }
     let report = serde_json::json!({
