@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -10,6 +9,7 @@ use serde_json::json;
 
 use crate::cli::BenchArgs;
 use crate::commands::reconstruct::model;
+use crate::output::say;
 use crate::progress::bar;
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {

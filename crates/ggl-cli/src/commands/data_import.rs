@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::dataset::furniture::{ImportConfig, import_catalog};
@@ -6,6 +5,7 @@ use ggl_core::io::write_json_atomically;
 use serde_json::json;
 
 use crate::cli::ImportFurnitureArgs;
+use crate::output::say;
 
 pub fn run(args: &ImportFurnitureArgs) -> anyhow::Result<ExitCode> {
     let categories = args.categories.clone();

@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::dataset::{PrepareConfig, list_mesh_files, prepare_directory};
@@ -6,6 +5,7 @@ use ggl_core::io::write_json_atomically;
 use serde_json::json;
 
 use crate::cli::PrepareArgs;
+use crate::output::say;
 use crate::progress;
 
 pub fn run(args: &PrepareArgs) -> anyhow::Result<ExitCode> {

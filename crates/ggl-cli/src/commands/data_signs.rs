@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -7,6 +6,7 @@ use ggl_core::io::{read_mesh, write_json_atomically};
 use serde_json::json;
 
 use crate::cli::SignsArgs;
+use crate::output::say;
 
 pub fn run(args: &SignsArgs) -> anyhow::Result<ExitCode> {
     if args.volume == 0 || args.near == 0 {

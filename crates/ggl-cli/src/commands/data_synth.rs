@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::process::ExitCode;
 
 use anyhow::Context;
@@ -9,6 +8,7 @@ use ggl_core::synth::{
 use rayon::prelude::*;
 
 use crate::cli::SynthArgs;
+use crate::output::say;
 use crate::progress;
 
 pub fn run(args: &SynthArgs) -> anyhow::Result<ExitCode> {

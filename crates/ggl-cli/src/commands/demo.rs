@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -14,6 +13,7 @@ use serde_json::json;
 
 use crate::cli::DemoArgs;
 use crate::commands::reconstruct::{model, write_panels};
+use crate::output::say;
 use crate::progress::{show_step, steps_bar};
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<ExitCode> {

@@ -1,6 +1,5 @@
 //! `ggl normals`: a cloud's normals estimated and oriented, no model.
 
-use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -9,6 +8,7 @@ use ggl_core::surface::normals::oriented_normals;
 use ggl_core::surface::visibility::VisibilityConfig;
 
 use crate::cli::NormalsArgs;
+use crate::output::say;
 
 pub fn run(args: &NormalsArgs) -> anyhow::Result<ExitCode> {
     if args.neighbors < 3 {

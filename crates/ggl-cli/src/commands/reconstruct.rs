@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -18,6 +17,7 @@ use ggl_model::reconstruct::{
 use serde_json::json;
 
 use crate::cli::ReconstructArgs;
+use crate::output::say;
 use crate::progress::{show_step, steps_bar};
 
 /// The preset's settings of `kind` for the scan's kind, with the user's overrides.

@@ -1,7 +1,6 @@
 //! `ggl reconstruct --sampler igr|diffcd`: a neural signed distance fitted to the cloud alone,
 //! with IGR's loss or DiffCD's.
 
-use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -12,6 +11,7 @@ use ggl_model::fit::{IgrFitConfig, SdfNetConfig, reconstruct_igr};
 
 use crate::cli::ReconstructArgs;
 use crate::commands::reconstruct::{check_mesh_output, write_fit_report, write_preview};
+use crate::output::say;
 use crate::progress::bar;
 
 /// The fit's settings: IGR's or DiffCD's defaults with the user's overrides.

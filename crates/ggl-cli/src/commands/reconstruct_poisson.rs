@@ -1,6 +1,5 @@
 //! `ggl reconstruct --sampler poisson`: screened Poisson reconstruction, no learned model.
 
-use crate::output::say;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -10,6 +9,7 @@ use ggl_core::surface::{PoissonConfig, poisson_reconstruct};
 
 use crate::cli::ReconstructArgs;
 use crate::commands::reconstruct::{check_mesh_output, write_fit_report, write_preview};
+use crate::output::say;
 
 pub fn run(args: &ReconstructArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();

@@ -1,10 +1,10 @@
-use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::io::{Shape, read_mesh, read_point_cloud, read_shape};
 use ggl_core::render::{Drawable, Panel, RenderConfig, render_panels};
 
 use crate::cli::RenderArgs;
+use crate::output::say;
 
 const MESH: [u8; 3] = [150, 175, 210];
 const POINTS: [u8; 3] = [230, 120, 40];

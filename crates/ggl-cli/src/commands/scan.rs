@@ -1,10 +1,10 @@
-use crate::output::say;
 use std::process::ExitCode;
 
 use ggl_core::io::{read_mesh, write_json_atomically, write_point_cloud};
 use ggl_core::scan::{ScanConfig, scan_mesh};
 
 use crate::cli::ScanArgs;
+use crate::output::say;
 
 pub fn run(args: &ScanArgs) -> anyhow::Result<ExitCode> {
     if !(1..=100).contains(&args.scans) {

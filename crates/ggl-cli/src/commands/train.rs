@@ -1,4 +1,3 @@
-use crate::output::say;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -16,6 +15,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::cli::{TrainPriorArgs, TrainRunArgs, TrainVaeArgs};
+use crate::output::say;
 
 /// A `--config` file: both sections optional, each naming only what differs from the
 /// defaults.
