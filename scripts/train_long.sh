@@ -6,6 +6,8 @@
 #                                 machine has no run of its own, and train (resuming where it
 #                                 stopped), measuring the held-out encoder every EVAL_MINUTES
 #   scripts/train_long.sh eval    measure the current checkpoint once on the held-out shapes
+#   scripts/train_long.sh chairs  measure it on the four training chairs with slatted backs
+#                                 (MODELS.md, "What limits the slats"), with their picture
 #   scripts/train_long.sh save    copy the latest checkpoint (weights, optimiser state, step),
 #                                 the configs and the logs into training/vae/, to be committed
 #   scripts/train_long.sh prior   train the prior (configs/long-prior.json) on the latents of the
@@ -81,30 +83,57 @@ copy_checkpoint() {
 step_of() { sed -n 's/.*"step": *\([0-9]*\).*/\1/p' "$1"; }
 seconds_of() { sed -n 's/.*"seconds": *\([0-9.e+-]*\).*/\1/p' "$1"; }
 
-evaluate() {
+# Snapshot the run's checkpoint into $1/model (a model folder for `ggl bench --model`) and
+# print "step,hours" of it.
+snapshot() {
   [ -f "$RUN/checkpoint/state.json" ] || { echo "no checkpoint in $RUN yet" >&2; return 1; }
-  local snap="$WORK/eval/model"
-  rm -rf "$WORK/eval" && mkdir -p "$snap/vae"
-  copy_checkpoint "$RUN" "$WORK/eval/checkpoint"
-  cp "$RUN"/{config.json,train.json} "$snap/vae/"
-  cp "$WORK/eval/checkpoint/model.bpk" "$snap/vae/model.bpk"
-  local step hours row
-  step=$(step_of "$WORK/eval/checkpoint/state.json")
-  hours=$(awk -v s="$(seconds_of "$WORK/eval/checkpoint/state.json")" 'BEGIN { printf "%.3f", s / 3600 }')
+  rm -rf "$1" && mkdir -p "$1/model/vae"
+  copy_checkpoint "$RUN" "$1/checkpoint"
+  cp "$RUN"/{config.json,train.json} "$1/model/vae/"
+  cp "$1/checkpoint/model.bpk" "$1/model/vae/model.bpk"
+  awk -v step="$(step_of "$1/checkpoint/state.json")" \
+    -v s="$(seconds_of "$1/checkpoint/state.json")" 'BEGIN { printf "%s,%.3f", step, s / 3600 }'
+}
+
+# "CD,CA" of the encoder's row in a bench table.
+encoder_row() {
+  grep '^| encoder' "$1" | tail -1 | awk -F'|' '{ gsub(/ /, ""); printf "%s,%s", $3, $4 }'
+}
+
+evaluate() {
+  local row step
+  row=$(snapshot "$WORK/eval") || return 1
+  step=${row%%,*}
   if grep -q "^$step," "$RUN/heldout.csv" 2>/dev/null; then
     echo "step $step is already measured"
     return 0
   fi
-  row="$step,$hours"
   for mode in clean sparse; do
     "$GGL" bench --data "$WORK/test" --mode $mode --samplers encoder --per-category 5 \
-      --resolution 256 --model "$snap" --out "$WORK/eval/bench-$mode" >"$WORK/eval/bench-$mode.log"
-    row="$row,$(grep '^| encoder' "$WORK/eval/bench-$mode/$mode/table.md" | tail -1 |
-      awk -F'|' '{ gsub(/ /, ""); printf "%s,%s", $3, $4 }')"
+      --resolution 256 --model "$WORK/eval/model" --out "$WORK/eval/bench-$mode" \
+      >"$WORK/eval/bench-$mode.log"
+    row="$row,$(encoder_row "$WORK/eval/bench-$mode/$mode/table.md")"
   done
   [ -f "$RUN/heldout.csv" ] || echo "step,hours,clean_cd,clean_ca,sparse_cd,sparse_ca" >"$RUN/heldout.csv"
   echo "$row" >>"$RUN/heldout.csv"
-  echo "held-out at step $step ($hours h): $row"
+  echo "held-out at step $step: $row"
+}
+
+# The training chairs 9, 24, 34 and 46 of the synthetic set: slatted backs the encoder is
+# trained on. One line of $RUN/chairs.csv per measurement (step, hours, CD x100, CA), and the
+# picture of the four in $WORK/eval-chairs/bench/clean/grid.png.
+SLATTED=${SLATTED:-"00009 00024 00034 00046"}
+chairs() {
+  local dir="$WORK/eval-chairs" row id
+  row=$(snapshot "$dir") || return 1
+  mkdir -p "$dir/meshes/chair"
+  for id in $SLATTED; do cp "$WORK/synth/chair/chair-train-s0-$id.ply" "$dir/meshes/chair/"; done
+  "$GGL" bench --data "$dir/meshes" --mode clean --samplers encoder --pictures 4 \
+    --resolution 256 --model "$dir/model" --out "$dir/bench" >"$dir/bench.log"
+  row="$row,$(encoder_row "$dir/bench/clean/table.md")"
+  [ -f "$RUN/chairs.csv" ] || echo "step,hours,cd,ca" >"$RUN/chairs.csv"
+  echo "$row" >>"$RUN/chairs.csv"
+  echo "training chairs at step ${row%%,*}: $row (picture: $dir/bench/clean/grid.png)"
 }
 
 save() {
@@ -114,7 +143,9 @@ save() {
   copy_checkpoint "$RUN" "$tmp/checkpoint"
   cp "$RUN"/{config.json,train.json,loss.csv} "$tmp/"
   [ -f "$RUN/loss.png" ] && cp "$RUN/loss.png" "$tmp/"
-  [ -f "$RUN/heldout.csv" ] && cp "$RUN/heldout.csv" "$tmp/"
+  for f in heldout.csv chairs.csv; do
+    [ -f "$RUN/$f" ] && cp "$RUN/$f" "$tmp/"
+  done
   rm -rf "$SAVED" && mv "$tmp" "$SAVED"
   echo "saved step $(step_of "$SAVED/checkpoint/state.json") into $SAVED"
 }
@@ -207,9 +238,10 @@ case "${1:-}" in
   data) data ;;
   train) train ;;
   eval) evaluate ;;
+  chairs) chairs ;;
   save) save ;;
   prior) prior ;;
   prior-save) prior_save ;;
   install) install ;;
-  *) sed -n 2,27p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+  *) sed -n 2,29p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
 esac

@@ -40,8 +40,9 @@ pub struct ReconstructArgs {
     #[command(flatten)]
     pub settings: SamplerArgs,
     /// gg-langevin, map, dps, daps or encoder (with the learned model); with no model: poisson,
-    /// screened Poisson reconstruction (normals estimated from the points and oriented along a
-    /// spanning tree unless the input has them; the --poisson-* options), or igr, a neural
+    /// screened Poisson reconstruction (normals estimated from the points, oriented along a
+    /// spanning tree and checked against views from around the cloud, unless the input has
+    /// them; the --poisson-* options), or igr, a neural
     /// signed distance fitted to the points alone (IGR; --steps, --lr and --lambda apply, and
     /// the --igr-* options), or diffcd, the same fit with DiffCD's symmetric Chamfer loss
     /// (IGR's terms and the distance from the zero set to the points; --diffcd-weight).
