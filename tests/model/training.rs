@@ -62,55 +62,30 @@ fn same_seed_same_weights_and_resume_equals_an_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("data");
     prepared_shapes(&data, Category::Table, 2);
+    let vae_run = |out: &Path, steps: usize, resume: bool| {
+        train_vae(
+            &data,
+            out,
+            &tiny_vae(),
+            &tiny_train(steps),
+            resume,
+            &ad(),
+            &mut |_| {},
+        )
+    };
     let full = dir.path().join("full");
-    train_vae(
-        &data,
-        &full,
-        &tiny_vae(),
-        &tiny_train(4),
-        false,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap();
+    vae_run(&full, 4, false).unwrap();
     let again = dir.path().join("again");
-    train_vae(
-        &data,
-        &again,
-        &tiny_vae(),
-        &tiny_train(4),
-        false,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap();
+    vae_run(&again, 4, false).unwrap();
     assert!(
         vae_fingerprint(&full) == vae_fingerprint(&again),
         "same seed, same weights"
     );
     // Two steps, a stop, then a resume to four.
     let split = dir.path().join("split");
-    train_vae(
-        &data,
-        &split,
-        &tiny_vae(),
-        &tiny_train(2),
-        false,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap();
+    vae_run(&split, 2, false).unwrap();
     assert!(vae_fingerprint(&split) != vae_fingerprint(&full));
-    let s = train_vae(
-        &data,
-        &split,
-        &tiny_vae(),
-        &tiny_train(4),
-        true,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap();
+    let s = vae_run(&split, 4, true).unwrap();
     assert_eq!(s.steps, 4);
     assert!(
         vae_fingerprint(&split) == vae_fingerprint(&full),
@@ -120,54 +95,28 @@ fn same_seed_same_weights_and_resume_equals_an_uninterrupted_run() {
     assert_eq!(csv.lines().count(), 5, "one header and four steps:\n{csv}");
     assert!(split.join("loss.png").exists());
     // Starting over a run without --resume is refused.
-    let err = train_vae(
-        &data,
-        &split,
-        &tiny_vae(),
-        &tiny_train(4),
-        false,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap_err();
+    let err = vae_run(&split, 4, false).unwrap_err();
     assert!(err.to_string().contains("--resume"), "{err}");
 
     // The prior: same for its loop (dropout included).
+    let prior_run = |out: &Path, steps: usize, resume: bool| {
+        train_prior(
+            &full,
+            &data,
+            out,
+            &tiny_denoiser(),
+            &tiny_prior_train(steps),
+            resume,
+            &ad(),
+            &mut |_| {},
+        )
+        .unwrap()
+    };
     let p_full = dir.path().join("p_full");
-    train_prior(
-        &full,
-        &data,
-        &p_full,
-        &tiny_denoiser(),
-        &tiny_prior_train(4),
-        false,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap();
+    prior_run(&p_full, 4, false);
     let p_split = dir.path().join("p_split");
-    train_prior(
-        &full,
-        &data,
-        &p_split,
-        &tiny_denoiser(),
-        &tiny_prior_train(2),
-        false,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap();
-    train_prior(
-        &full,
-        &data,
-        &p_split,
-        &tiny_denoiser(),
-        &tiny_prior_train(4),
-        true,
-        &ad(),
-        &mut |_| {},
-    )
-    .unwrap();
+    prior_run(&p_split, 2, false);
+    prior_run(&p_split, 4, true);
     assert!(
         denoiser_fingerprint(&p_full) == denoiser_fingerprint(&p_split),
         "prior resume"
