@@ -9,7 +9,6 @@ use ggl_model::latent::LatentModel;
 use ggl_model::reconstruct::{InputFrame, ReconstructConfig, Sampler, initial_latent};
 use ggl_model::run::save_run;
 use ggl_model::vae::Vae;
-use ggl_model::vae::VaeConfig;
 use ggl_model::vae::testing::{
     deterministic_encoder, field_median, randomise_sdf_head, shift_sdf_bias,
 };
@@ -24,17 +23,7 @@ fn model(dir: &Path, prior_tokens: usize, cloud: &Path) {
     // Burn's random stream is one for the process, shared by threads: hold it while the
     // fixture draws its weights.
     let _stream = ggl_model::seeding::seeded_stream(&device, 11);
-    let vc = VaeConfig {
-        tokens: 16,
-        channels: 4,
-        width: 32,
-        heads: 2,
-        encoder_blocks: 1,
-        decoder_blocks: 1,
-        frequencies: 4,
-        ff_mult: 2,
-        ..Default::default()
-    };
+    let vc = ggl_model::vae::testing::tiny_vecset(16);
     let dc = DenoiserConfig {
         tokens: 16,
         channels: 4,

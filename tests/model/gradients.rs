@@ -2,17 +2,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use ggl_model::vae::{Vae, VaeConfig};
 
 fn tiny() -> VaeConfig {
-    VaeConfig {
-        tokens: 8,
-        channels: 4,
-        width: 32,
-        heads: 2,
-        encoder_blocks: 1,
-        decoder_blocks: 1,
-        frequencies: 4,
-        ff_mult: 2,
-        ..Default::default()
-    }
+    ggl_model::vae::testing::tiny_vecset(8)
 }
 
 /// A grid model with the same latent shape as [`tiny`] (2^3 cells of 4 channels).

@@ -38,6 +38,17 @@ fn weight3(l: &Linear, b: usize) -> Tensor<3> {
     l.weight.val().unsqueeze_dim::<3>(0).repeat_dim(0, b)
 }
 
+/// `g W^T` for a linear layer's weight `W` `[in, out]` and `g` `[B, N, out]`: the gradient
+/// in the layer's input.
+fn transposed(g: Tensor<3>, l: &Linear) -> Tensor<3> {
+    let [b, n, o] = g.dims();
+    let w = l.weight.val();
+    let i = w.dims()[0];
+    g.reshape([b * n, o])
+        .matmul(w.transpose())
+        .reshape([b, n, i])
+}
+
 impl Attention {
     /// `width` channels in `heads` heads (width must be a multiple of heads).
     pub fn new(width: usize, heads: usize, device: &Device) -> Self {
@@ -73,14 +84,39 @@ impl Attention {
 
     /// Attend from `x` to precomputed keys and values.
     pub fn attend(&self, x: Tensor<3>, kv: &KeysValues) -> Tensor<3> {
+        self.attend_keeping_weights(x, kv).0
+    }
+
+    /// [`Self::attend`], also returning the attention weights `[B, H, N, M]` that
+    /// [`Self::input_gradient`] needs.
+    pub fn attend_keeping_weights(&self, x: Tensor<3>, kv: &KeysValues) -> (Tensor<3>, Tensor<4>) {
         let q = split_heads(self.query.forward(x), self.heads);
         let [_, _, _, d] = q.dims();
         let scores = q
             .matmul(kv.keys.clone().swap_dims(2, 3))
             .div_scalar((d as f32).sqrt());
         let weights = softmax(scores, 3);
-        self.output
-            .forward(merge_heads(weights.matmul(kv.values.clone())))
+        let out = self
+            .output
+            .forward(merge_heads(weights.clone().matmul(kv.values.clone())));
+        (out, weights)
+    }
+
+    /// The gradient in the attention's input `x` `[B, N, W]` of a scalar whose gradient in
+    /// the output is `g` `[B, N, W]`, through the query side only (the keys and values are the
+    /// context's): reverse mode, given the `weights` of [`Self::attend_keeping_weights`]. With
+    /// `a = softmax(s)`, `s = q k^T / sqrt(d)` and `out = a v`: `g_a = g_out v^T`,
+    /// `g_s = a * (g_a - sum(a * g_a))`, `g_q = g_s k / sqrt(d)`. It stays differentiable in
+    /// `g`, the keys, the values and the weights; it costs a third of carrying three tangents
+    /// through ([`Self::attend_with_tangents`]).
+    pub fn input_gradient(&self, weights: Tensor<4>, kv: &KeysValues, g: Tensor<3>) -> Tensor<3> {
+        let g_av = split_heads(transposed(g, &self.output), self.heads); // [B, H, N, d]
+        let d = g_av.dims()[3];
+        let g_a = g_av.matmul(kv.values.clone().swap_dims(2, 3)); // [B, H, N, M]
+        let ag = weights.clone() * g_a;
+        let g_s = ag.clone() - weights * ag.sum_dim(3);
+        let g_q = g_s.matmul(kv.keys.clone()).div_scalar((d as f32).sqrt());
+        transposed(merge_heads(g_q), &self.query)
     }
 
     /// Attend from `x` and carry the tangents `dx` (3 per query, axis-major) through.

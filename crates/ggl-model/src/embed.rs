@@ -58,6 +58,30 @@ impl PointEmbed {
         self.linear.forward(Tensor::cat(vec![sin, cos, x], 2))
     }
 
+    /// The gradient in `x` `[B, N, 3]` of a scalar whose gradient in the embedding of `x` is
+    /// `g` `[B, N, width]`: the embedding's transposed Jacobian applied to `g`, all three axes
+    /// in one pass (reverse mode; [`Self::forward_with_tangents`] is the forward-mode
+    /// counterpart). It stays differentiable in `g` and the weights.
+    pub fn input_gradient(&self, x: Tensor<3>, g: Tensor<3>) -> Tensor<3> {
+        let [b, n, w] = g.dims();
+        let f = self.frequencies;
+        let freqs = self.freqs(&x.device());
+        let arg = x.unsqueeze_dim::<4>(3) * freqs.clone(); // [B, N, 3, F]
+        // Through the projection: g W^T, then split into the sin, cos and x features.
+        let gf = g
+            .reshape([b * n, w])
+            .matmul(self.linear.weight.val().transpose()); // [BN, 6F + 3]
+        let gsin = gf.clone().slice([0..b * n, 0..3 * f]).reshape([b, n, 3, f]);
+        let gcos = gf
+            .clone()
+            .slice([0..b * n, 3 * f..6 * f])
+            .reshape([b, n, 3, f]);
+        let gx = gf.slice([0..b * n, 6 * f..6 * f + 3]).reshape([b, n, 3]);
+        // d sin(w x_a)/dx_a = w cos(w x_a), d cos(w x_a)/dx_a = -w sin(w x_a).
+        let through = (gsin * arg.clone().cos() - gcos * arg.sin()) * freqs;
+        through.sum_dim(3).reshape([b, n, 3]) + gx
+    }
+
     /// The embedding and its derivatives along x, y and z.
     ///
     /// # Shapes

@@ -119,9 +119,13 @@ impl NoisePredictor for LatentModel {
         self.vae_config.latent_len()
     }
 
+    /// On the device without autodiff: nothing is differentiated here, and there the
+    /// attention's softmax is one fused pass instead of five recorded operations.
     fn eps_hat(&self, u: &[Real], sigma: Real) -> Vec<Real> {
-        let s = Tensor::<1>::from_data(TensorData::new(vec![sigma], [1]), &self.device);
-        to_vec(self.denoiser.eps_hat(self.latent(u), s, None))
+        let device = self.device.clone().inner();
+        let s = Tensor::<1>::from_data(TensorData::new(vec![sigma], [1]), &device);
+        let x = Tensor::<3>::from_data(TensorData::new(u.to_vec(), self.shape()), &device);
+        to_vec(self.denoiser.valid().eps_hat(x, s, None))
     }
 
     fn eps_hat_vjp(&self, u: &[Real], sigma: Real, v: &[Real]) -> (Vec<Real>, Vec<Real>) {

@@ -26,7 +26,23 @@ pub mod testing {
 
     use burn::nn::Linear;
 
-    use super::Vae;
+    use super::{Vae, VaeConfig};
+
+    /// The VecSet at test size: `tokens` tokens of 4 channels, width 32 in 2 heads, one
+    /// encoder and one decoder block, 4 frequencies.
+    pub fn tiny_vecset(tokens: usize) -> VaeConfig {
+        VaeConfig {
+            tokens,
+            channels: 4,
+            width: 32,
+            heads: 2,
+            encoder_blocks: 1,
+            decoder_blocks: 1,
+            frequencies: 4,
+            ff_mult: 2,
+            ..Default::default()
+        }
+    }
 
     fn sdf_head(vae: &mut Vae) -> &mut Linear {
         match vae {
