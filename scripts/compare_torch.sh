@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ggl against PyTorch on this machine, in one run: the GG-Langevin step of the built-in (grid)
 # model and of the VecSet at its default size (128 tokens x 16, width 128), and the VAE
-# training step of the built-in model and of the 16^3 latent grid at their training configs;
+# training step of the built-in model, of the 16^3 latent grid and of that VecSet at the
+# built-in model's training data (batch 16, 1024 input points, 1536 queries, eikonal on 256);
 # then the ratios.
 #
 #   scripts/compare_torch.sh [--install]
@@ -93,7 +94,12 @@ for round in $(seq "$ROUNDS"); do
         --steps 12 > "$WORK/train16.log" 2>&1
     ggl_train16=$(median_step_ms "$WORK/train16/loss.csv")
     torch_train16=$(torch_ms grid16 train --iters 4 --warmup 1)
-    echo "$ggl_grid_step,$torch_grid_step,$ggl_vecset_step,$torch_vecset_step,$ggl_train,$torch_train,$ggl_train16,$torch_train16" \
+    rm -rf "$WORK/train-vecset"
+    "$GGL" train vae --data "$WORK/prepared" --out "$WORK/train-vecset" \
+        --config configs/compare-vecset.json --steps 12 > "$WORK/train-vecset.log" 2>&1
+    ggl_train_vecset=$(median_step_ms "$WORK/train-vecset/loss.csv")
+    torch_train_vecset=$(torch_ms vecset train --iters 4 --warmup 1)
+    echo "$ggl_grid_step,$torch_grid_step,$ggl_vecset_step,$torch_vecset_step,$ggl_train,$torch_train,$ggl_train16,$torch_train16,$ggl_train_vecset,$torch_train_vecset" \
         >> "$WORK/rounds.csv"
 done
 version=$("$PYTHON" -c "import torch; print(torch.__version__)")
@@ -107,6 +113,7 @@ names = [
     "GG-Langevin step, VecSet 128 x 16, width 128",
     "VAE training step, built-in model, batch 16",
     "VAE training step, 16^3 latent (configs/long-vae16.json), batch 16",
+    "VAE training step, VecSet 128 x 16, width 128 (configs/compare-vecset.json), batch 16",
 ]
 lines = [
     f"{len(runs)} rounds: each loop's median over them; the ratio is the median of the rounds' ratios, their range in brackets",

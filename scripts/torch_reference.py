@@ -19,7 +19,8 @@ Loops:
   gradient (double backward), dL/dz, noise, the denoiser's eps_hat, half-denoising, Adam;
 - ``train``: one VAE training step as `ggl train vae` takes it on the built-in config: batch 16,
   1024 input points, 1536 query points with L1 to a target, eikonal on 256 of them, KL,
-  backward, AdamW.
+  backward, AdamW (for ``vecset``, its encoder too: a cross-attention block from 128 token
+  positions to the input points and 4 self-attention blocks).
 
 Usage: ``python scripts/torch_reference.py --model grid --loop step --json out.json``
 (scripts/compare_torch.sh runs it next to ggl's benches and prints the ratios).
@@ -157,7 +158,7 @@ class Block(nn.Module):
 
 
 class VecSetVae(nn.Module):
-    def __init__(self, tokens=128, channels=16, width=128, heads=4, blocks=2, frequencies=8):
+    def __init__(self, tokens=128, channels=16, width=128, heads=4, blocks=2, frequencies=8, encoder_blocks=4):
         super().__init__()
         self.tokens, self.channels = tokens, channels
         self.from_latent = nn.Linear(channels, width)
@@ -167,9 +168,24 @@ class VecSetVae(nn.Module):
         self.query_attn = Attention(width, heads)
         self.out_norm = nn.LayerNorm(width)
         self.to_sdf = nn.Linear(width, 1)
+        # The encoder: a cross-attention block from the query points to the input points
+        # (pre-norm on the queries), self-attention blocks, the posterior's two heads.
+        self.cross_norm_q, self.cross_norm2 = nn.LayerNorm(width), nn.LayerNorm(width)
+        self.cross_attn, self.cross_ff = Attention(width, heads), Geglu(width, 4)
+        self.encoder_blocks = nn.ModuleList([Block(width, heads) for _ in range(encoder_blocks)])
+        self.to_mean, self.to_log_var = nn.Linear(width, channels), nn.Linear(width, channels)
 
     def latent_shape(self, b):
         return (b, self.tokens, self.channels)
+
+    def encode(self, points, queries):
+        context = self.embed(points)
+        q = self.embed(queries)
+        q = q + self.cross_attn(self.cross_norm_q(q), context)
+        x = q + self.cross_ff(self.cross_norm2(q))
+        for b in self.encoder_blocks:
+            x = b(x)
+        return self.to_mean(x), self.to_log_var(x).clamp(-30, 20)
 
     def decode_tokens(self, z):
         x = self.from_latent(z)
@@ -291,7 +307,9 @@ def vae_train_step(vae, opt, batch=16, inputs=1024, queries=1536, eikonal=256):
     if isinstance(vae, GridVae):
         mean, log_var = vae.encode(x)
     else:
-        raise SystemExit("the training loop is written for the grid model")
+        # ggl draws the token positions by farthest-point sampling of each input (about 2 ms
+        # of its step); the first points of a random cloud stand in for them here.
+        mean, log_var = vae.encode(x, x[:, : vae.tokens])
     z = mean + (0.5 * log_var).exp() * torch.randn_like(mean)
     tokens = vae.decode_tokens(z)
     q = q.requires_grad_(True)
