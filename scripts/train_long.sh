@@ -14,8 +14,9 @@
 #                                 latest checkpoint, copied into runs/long/final/vae, and measure
 #                                 its loss per sigma on the held-out shapes
 #   scripts/train_long.sh prior-save  copy the prior's latest checkpoint and the VAE it trains
-#                                 on into training/prior/ (SAVED_PRIOR), to be committed; `prior`
-#                                 restores from there when this machine has no prior run
+#                                 on into training/prior/ (SAVED_PRIOR), to be committed (files
+#                                 over 25 MiB in parts); `prior` restores from there when this
+#                                 machine has no prior run
 #   scripts/train_long.sh install make runs/long/final the model built into ggl
 #                                 (crates/ggl-model/models/default/{vae,prior}; rebuild after)
 #
@@ -78,6 +79,25 @@ copy_checkpoint() {
   done
   echo "cannot copy a whole checkpoint out of $1" >&2
   return 1
+}
+
+# Files over the repository's limit of 30 MiB a file are saved in 25 MiB parts (NAME.part-00,
+# NAME.part-01, ...) and joined again on restore.
+split_large() {
+  local f
+  for f in "$1"/*; do
+    if [ -f "$f" ] && [ "$(stat -c %s "$f")" -gt $((25 * 1024 * 1024)) ]; then
+      split -b 25M -d "$f" "$f.part-" && rm "$f"
+    fi
+  done
+}
+join_parts() {
+  local first base
+  for first in "$1"/*.part-00; do
+    [ -e "$first" ] || continue
+    base=${first%.part-00}
+    cat "$base".part-* >"$base.tmp" && mv "$base.tmp" "$base" && rm "$base".part-*
+  done
 }
 
 step_of() { sed -n 's/.*"step": *\([0-9]*\).*/\1/p' "$1"; }
@@ -193,6 +213,7 @@ prior() {
     [ -f "$SAVED_PRIOR/prior/checkpoint/state.json" ]; then
     rm -rf "$FINAL" && mkdir -p "$FINAL"
     cp -r "$SAVED_PRIOR"/. "$FINAL"/
+    join_parts "$FINAL/prior/checkpoint"
     echo "restored the prior's step $(step_of "$FINAL/prior/checkpoint/state.json") from $SAVED_PRIOR"
   fi
   if [ ! -f "$FINAL/vae/model.bpk" ]; then
@@ -214,6 +235,7 @@ prior_save() {
   rm -rf "$tmp" && mkdir -p "$tmp/prior" "$tmp/vae"
   cp "$FINAL"/vae/* "$tmp/vae/"
   copy_checkpoint "$FINAL/prior" "$tmp/prior/checkpoint"
+  split_large "$tmp/prior/checkpoint"
   for f in config.json train.json model.bpk loss.csv loss.png sigma_loss.json; do
     [ -f "$FINAL/prior/$f" ] && cp "$FINAL/prior/$f" "$tmp/prior/"
   done
@@ -243,5 +265,5 @@ case "${1:-}" in
   prior) prior ;;
   prior-save) prior_save ;;
   install) install ;;
-  *) sed -n 2,29p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+  *) sed -n 2,26p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
 esac
