@@ -2,8 +2,9 @@
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
-use burn::tensor::activation::softmax;
 use burn::tensor::{Device, Tensor};
+
+use crate::softmax::softmax_last;
 
 /// Multi-head (cross- or self-) attention with separate query, key, value and output maps.
 #[derive(Module, Debug)]
@@ -95,7 +96,7 @@ impl Attention {
         let scores = q
             .matmul(kv.keys.clone().swap_dims(2, 3))
             .div_scalar((d as f32).sqrt());
-        let weights = softmax(scores, 3);
+        let weights = softmax_last(scores);
         let out = self
             .output
             .forward(merge_heads(weights.clone().matmul(kv.values.clone())));
@@ -135,7 +136,7 @@ impl Attention {
         let [_, h, _, d] = q.dims();
         let scale = 1.0 / (d as f32).sqrt();
         let kt = kv.keys.clone().swap_dims(2, 3);
-        let a = softmax(q.matmul(kt.clone()).mul_scalar(scale), 3); // [B, H, N, M]
+        let a = softmax_last(q.matmul(kt.clone()).mul_scalar(scale)); // [B, H, N, M]
         let ds = dq.matmul(kt).mul_scalar(scale); // [B, H, 3N, M]
         let m = ds.dims()[3];
         // d softmax = a * (ds - sum(a * ds)), so d(a v) = (a * ds) v - sum(a * ds) (a v):

@@ -2,8 +2,9 @@
 
 use burn::module::Module;
 use burn::nn::{Dropout, DropoutConfig, Linear, LinearConfig};
-use burn::tensor::activation::gelu;
 use burn::tensor::{Device, Tensor};
+
+use crate::geglu::geglu;
 
 /// `Linear(W -> 2hW)`, `a * gelu(b)`, dropout, `Linear(hW -> W)`.
 #[derive(Module, Debug)]
@@ -26,8 +27,7 @@ impl GegluFeedForward {
     /// # Shapes
     /// - `x`: `[B, N, W]`, output: `[B, N, W]`
     pub fn forward(&self, x: Tensor<3>) -> Tensor<3> {
-        let h = self.up.forward(x);
-        let [a, g]: [Tensor<3>; 2] = h.chunk(2, 2).try_into().expect("two halves");
-        self.down.forward(self.dropout.forward(a * gelu(g)))
+        let gated = geglu(self.up.forward(x));
+        self.down.forward(self.dropout.forward(gated))
     }
 }

@@ -15,16 +15,21 @@ mod error;
 mod feed_forward;
 pub mod fit;
 mod frame;
+mod geglu;
 pub mod generate;
+#[cfg(test)]
+mod kernel_testing;
 pub mod latent;
 mod load;
 pub mod reconstruct;
 pub mod run;
 pub mod seeding;
+mod softmax;
 mod spread;
 pub mod toy;
 pub mod train;
 pub mod vae;
+mod vector_math;
 
 pub use default_model::default_model;
 pub use error::{ModelError, Result};
