@@ -23,7 +23,7 @@ use ggl_model::latent::LatentModel;
 use ggl_model::reconstruct::ReconstructConfig;
 use ggl_model::reconstruct::{initial_latent, mesh_latent};
 use ggl_model::vae::testing::randomise_sdf_head;
-use ggl_model::vae::{Vae, VaeConfig};
+use ggl_model::vae::{DecoderTokens, Vae, VaeConfig, VecSetQueryPass};
 use rand::RngExt;
 
 fn uniform(n: usize, seed: u64) -> Vec<f32> {
@@ -76,6 +76,32 @@ fn bench(c: &mut Criterion) {
     let target = uniform(bsz * q, 8);
     let mut model = Vae::new(&vc, &ad);
     let mut optim = AdamWConfig::new().init();
+    // Meshing's decoder call: the SDF at one batch of 4096 points, the latent's tokens
+    // computed once, through the decoder's tensors and through the one-pass kernel that
+    // `LatentOracle` uses on the CPU.
+    let plain = Device::flex();
+    let vae_plain = randomise_sdf_head(Vae::new(&vc, &plain), 1);
+    let tokens = vae_plain.decode_tokens(t3(z0.clone(), [1, vc.tokens, vc.channels], &plain));
+    let batch = uniform(4096 * 3, 5);
+    g.bench_function("mesh_sdf_4096_points_tensors", |b| {
+        b.iter(|| {
+            vae_plain
+                .sdf(&tokens, t3(batch.clone(), [1, 4096, 3], &plain))
+                .into_data()
+        })
+    });
+    let (Vae::VecSet(v), DecoderTokens::VecSet(t)) = (&vae_plain, &tokens) else {
+        panic!("the default architecture is the VecSet");
+    };
+    let pass = VecSetQueryPass::new(v, t);
+    let points: Vec<Point3> = batch
+        .chunks_exact(3)
+        .map(|p| Point3::new(p[0], p[1], p[2]))
+        .collect();
+    g.bench_function("mesh_sdf_4096_points_one_pass", |b| {
+        b.iter(|| pass.sdf(&points))
+    });
+
     g.bench_function("vae_train_step_batch8", |b| {
         b.iter(|| {
             let post = model.encode(

@@ -67,6 +67,21 @@ impl Attention {
         }
     }
 
+    /// The number of heads.
+    pub(crate) fn heads(&self) -> usize {
+        self.heads
+    }
+
+    /// The query map.
+    pub(crate) fn query(&self) -> &Linear {
+        &self.query
+    }
+
+    /// The output map.
+    pub(crate) fn output(&self) -> &Linear {
+        &self.output
+    }
+
     /// # Shapes
     /// - `context`: `[B, M, W]`
     pub fn keys_values(&self, context: Tensor<3>) -> KeysValues {

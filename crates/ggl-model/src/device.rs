@@ -1,6 +1,8 @@
 //! The one place that picks the device.
 
-use burn::tensor::Device;
+use burn::backend::autodiff::checkpoint::strategy::NoCheckpointing;
+use burn::backend::{Autodiff, Flex};
+use burn::tensor::{Device, Tensor};
 
 /// The device ggl computes on: CUDA with the `cuda` feature, WebGPU with `wgpu`, else the CPU
 /// (burn-flex, threads from rayon).
@@ -20,4 +22,13 @@ pub fn default_device() -> Device {
 /// The same device, recording operations for backpropagation.
 pub fn autodiff_device() -> Device {
     default_device().autodiff()
+}
+
+/// Whether `t` lives on the CPU backend (burn-flex, with or without autodiff), where ggl's
+/// own CPU kernels can read and write its values directly.
+pub(crate) fn on_cpu<const D: usize>(t: &Tensor<D>) -> bool {
+    t.clone().try_into_primitive::<Flex>().is_ok()
+        || t.clone()
+            .try_into_primitive::<Autodiff<Flex, NoCheckpointing>>()
+            .is_ok()
 }

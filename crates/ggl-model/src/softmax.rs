@@ -97,6 +97,11 @@ fn softmax_rows(values: &mut [f32], row: usize) {
         .for_each(|rows| rows_kernel(rows, row));
 }
 
+/// Softmax of each row of `row` values of `values`, in place, on the calling thread.
+pub(crate) fn softmax_rows_serial(values: &mut [f32], row: usize) {
+    rows_kernel(values, row)
+}
+
 fn rows_kernel(rows: &mut [f32], row: usize) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {

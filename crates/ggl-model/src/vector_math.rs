@@ -1,4 +1,4 @@
-//! `exp` and `erfc` for f32 written without branches or calls, so that the compiler
+//! `exp`, `erfc`, `sin` and `cos` for f32 written without branches or calls, so that the compiler
 //! vectorises the loops that use them (the C library's are one element per call). Both are
 //! within a few units in the last place of the exact values over the ranges ggl's kernels
 //! feed them (the tests measure it against f64).
@@ -43,6 +43,41 @@ pub fn erfc_non_negative(z: f32) -> f32 {
     t * exp(-z * z + p)
 }
 
+/// `(sin x, cos x)` for `|x| < 8192`: `x = n π/2 + r` with `|r| ≤ π/4` (π/2 in three parts,
+/// the first two short enough that `n` times them is exact), the Taylor series of `sin r` to
+/// `r^9` and of `cos r` to `r^10` (truncation below 2·10⁻⁹ there), and the quadrant `n mod 4`
+/// choosing which of them, with which sign, is each result. Within two units in the last
+/// place of the exact values of the (rounded) argument; `NaN` gives `NaN`.
+#[inline(always)]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    const PI_2_HI: f32 = 1.570_312_5; // 8 significant bits
+    const PI_2_MID: f32 = 4.837_513e-4; // 4.837512969970703125e-4, 12 significant bits
+    const PI_2_LO: f32 = 7.549_79e-8;
+    const SHIFT: f32 = 12_582_912.0; // 1.5 · 2^23: adding it rounds to an integer
+    let t = x * std::f32::consts::FRAC_2_PI + SHIFT;
+    let n = t - SHIFT;
+    let r = x - n * PI_2_HI - n * PI_2_MID - n * PI_2_LO;
+    let r2 = r * r;
+    let s = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0)))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 + r2 * (-1.0 / 3_628_800.0)))));
+    let q = t.to_bits().wrapping_sub(SHIFT.to_bits());
+    // Quadrant 1 and 3 swap sin and cos; sin is negative in 2 and 3, cos in 1 and 2.
+    let swap = q & 1 == 1;
+    let (sin, cos) = if swap { (c, s) } else { (s, c) };
+    let sin_sign = (q & 2) << 30;
+    let cos_sign = ((q ^ (q >> 1)) & 1) << 31;
+    (
+        f32::from_bits(sin.to_bits() ^ sin_sign),
+        f32::from_bits(cos.to_bits() ^ cos_sign),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -67,6 +102,24 @@ mod tests {
         assert_eq!(exp(0.0), 1.0);
         assert!(exp(-1e4) < 1e-37);
         assert!(exp(f32::NAN).is_nan());
+    }
+
+    /// `sin_cos` against f64's over the arguments of the Fourier embedding (up to 2^7 π) and
+    /// beyond, absolute error (the values are at most 1 in size).
+    #[test]
+    fn sin_cos_is_within_two_ulp() {
+        let mut worst = (0f64, 0f64);
+        for i in 0..=400_000 {
+            let x = -1000.0 + 2000.0 * i as f32 / 400_000.0;
+            let (s, c) = sin_cos(x);
+            let (se, ce) = (x as f64).sin_cos();
+            worst.0 = worst.0.max((s as f64 - se).abs());
+            worst.1 = worst.1.max((c as f64 - ce).abs());
+        }
+        assert!(worst.0 < 1.2e-7 && worst.1 < 1.2e-7, "errors {worst:?}");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        let (s, c) = sin_cos(f32::NAN);
+        assert!(s.is_nan() && c.is_nan());
     }
 
     /// `erfc` against f64 (1 − erf by its Taylor series below 2, the continued fraction

@@ -14,6 +14,13 @@ pub struct VecSetTokens {
 
 const LN_EPS: f32 = 1e-5;
 
+impl VecSetTokens {
+    /// The keys and values `[B, H, M, d]`.
+    pub(crate) fn keys_values(&self) -> &KeysValues {
+        &self.kv
+    }
+}
+
 impl VecSetVae {
     /// Run the token part of the decoder on latents.
     ///

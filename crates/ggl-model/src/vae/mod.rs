@@ -7,6 +7,7 @@ mod grid;
 mod model;
 mod oracle;
 mod queries;
+mod query_pass;
 mod sparse_conv;
 mod widen;
 
@@ -17,6 +18,7 @@ pub use grid::{FeatureGrid, GridVae};
 pub use model::{Posterior, VecSetVae};
 pub use oracle::LatentOracle;
 pub use queries::fps_queries;
+pub use query_pass::VecSetQueryPass;
 pub use widen::check_widening;
 
 /// Helpers for tests and benches.

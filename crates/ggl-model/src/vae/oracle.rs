@@ -6,7 +6,8 @@ use ggl_core::marching_cubes::SdfOracle;
 use ggl_core::math::{Point3, Real};
 
 use crate::Result;
-use crate::vae::{DecoderTokens, Posterior, Vae, VaeConfig, fps_queries};
+use crate::device::on_cpu;
+use crate::vae::{DecoderTokens, Posterior, Vae, VaeConfig, VecSetQueryPass, fps_queries};
 
 impl Vae {
     /// Encode one point cloud (unit-sphere frame), with farthest-point query tokens for the
@@ -26,27 +27,40 @@ impl Vae {
     }
 }
 
-/// One latent's decoder, token part computed once, answering batches of SDF queries.
+/// One latent's decoder, token part computed once, answering batches of SDF queries. A
+/// VecSet on the CPU answers through [`VecSetQueryPass`] (the same values to float
+/// rounding, in about half the time); everything else through the decoder's tensors.
 pub struct LatentOracle<'a> {
     vae: &'a Vae,
     tokens: DecoderTokens,
     device: Device,
+    pass: Option<VecSetQueryPass>,
 }
 
 impl<'a> LatentOracle<'a> {
     /// Prepare the decoder of latent `z` `[1, M, C]`.
     pub fn new(vae: &'a Vae, z: Tensor<3>) -> Self {
         let device = z.device();
+        let cpu = on_cpu(&z);
+        let tokens = vae.decode_tokens(z);
+        let pass = match (vae, &tokens) {
+            (Vae::VecSet(v), DecoderTokens::VecSet(t)) if cpu => Some(VecSetQueryPass::new(v, t)),
+            _ => None,
+        };
         LatentOracle {
             vae,
-            tokens: vae.decode_tokens(z),
+            tokens,
             device,
+            pass,
         }
     }
 }
 
 impl SdfOracle for LatentOracle<'_> {
     fn evaluate(&self, points: &[Point3]) -> Vec<Real> {
+        if let Some(pass) = &self.pass {
+            return pass.sdf(points);
+        }
         let flat: Vec<f32> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
         let x = Tensor::<3>::from_data(TensorData::new(flat, [1, points.len(), 3]), &self.device);
         self.vae
