@@ -1,8 +1,9 @@
 //! The one place that picks the device.
 
-use burn::backend::autodiff::checkpoint::strategy::NoCheckpointing;
-use burn::backend::{Autodiff, Flex};
+use burn::backend::Flex;
 use burn::tensor::{Device, Tensor};
+
+use crate::recorded::FlexAutodiff;
 
 /// The device ggl computes on: CUDA with the `cuda` feature, WebGPU with `wgpu`, else the CPU
 /// (burn-flex, threads from rayon).
@@ -28,7 +29,5 @@ pub fn autodiff_device() -> Device {
 /// own CPU kernels can read and write its values directly.
 pub(crate) fn on_cpu<const D: usize>(t: &Tensor<D>) -> bool {
     t.clone().try_into_primitive::<Flex>().is_ok()
-        || t.clone()
-            .try_into_primitive::<Autodiff<Flex, NoCheckpointing>>()
-            .is_ok()
+        || t.clone().try_into_primitive::<FlexAutodiff>().is_ok()
 }

@@ -10,19 +10,17 @@
 //! rounding (the tests compare them); the backward is not itself recorded (first-order
 //! gradients only, which is all ggl takes).
 
+use burn::backend::Flex;
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
-use burn::backend::autodiff::checkpoint::strategy::NoCheckpointing;
 use burn::backend::autodiff::grads::Gradients;
-use burn::backend::autodiff::ops::{Backward, Ops, OpsKind, unary};
+use burn::backend::autodiff::ops::{Backward, Ops, unary};
 use burn::backend::flex::FlexTensor;
-use burn::backend::{Autodiff, Flex};
 use burn::tensor::activation::gelu;
 use burn::tensor::{DType, Shape, Tensor, TensorData};
 use rayon::prelude::*;
 
+use crate::recorded::record_unary;
 use crate::vector_math::{erfc_non_negative, exp};
-
-type FlexAutodiff = Autodiff<Flex, NoCheckpointing>;
 
 /// Rows of the last axis handed to one rayon task.
 const ROWS_PER_TASK: usize = 32;
@@ -49,23 +47,12 @@ pub fn geglu<const D: usize>(h: Tensor<D>) -> Tensor<D> {
     if let Ok(plain) = h.clone().try_into_primitive::<Flex>() {
         return Tensor::from_primitive::<Flex>(forward_kernel(&contiguous(plain)));
     }
-    let Ok(tracked) = h.clone().try_into_primitive::<FlexAutodiff>() else {
-        return reference(h);
-    };
-    let (primitive, node) = tracked.into_parts();
-    let primitive = contiguous(primitive);
-    let out = match GegluBackward
-        .prepare::<NoCheckpointing>([node])
-        .compute_bound()
-        .stateful()
-    {
-        OpsKind::Tracked(prep) => {
-            let out = forward_kernel(&primitive);
-            prep.finish(primitive, out)
-        }
-        OpsKind::UnTracked(prep) => prep.finish(forward_kernel(&primitive)),
-    };
-    Tensor::from_primitive::<FlexAutodiff>(out)
+    record_unary(GegluBackward, &h, |primitive, tracked| {
+        let primitive = contiguous(primitive);
+        let out = forward_kernel(&primitive);
+        (out, tracked.then_some(primitive))
+    })
+    .unwrap_or_else(|| reference(h))
 }
 
 /// burn's operations for the same function: the definition the kernels are tested against.
@@ -219,6 +206,9 @@ mod tests {
     fn autodiff_device_takes_the_recorded_path() {
         let device = crate::device::autodiff_device();
         let h = Tensor::<3>::zeros([1, 1, 4], &device);
-        assert!(h.try_into_primitive::<FlexAutodiff>().is_ok());
+        assert!(
+            h.try_into_primitive::<crate::recorded::FlexAutodiff>()
+                .is_ok()
+        );
     }
 }

@@ -22,6 +22,7 @@ mod kernel_testing;
 pub mod latent;
 mod load;
 pub mod reconstruct;
+mod recorded;
 pub mod run;
 pub mod seeding;
 mod softmax;

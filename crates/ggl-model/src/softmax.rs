@@ -13,20 +13,18 @@
 //! itself is not recorded, so it serves first-order gradients only, which is all ggl takes
 //! (the eikonal term's spatial gradient is written out, not differentiated twice).
 
+use burn::backend::Flex;
 use burn::backend::autodiff::checkpoint::base::Checkpointer;
-use burn::backend::autodiff::checkpoint::strategy::NoCheckpointing;
 use burn::backend::autodiff::grads::Gradients;
-use burn::backend::autodiff::ops::{Backward, Ops, OpsKind, unary};
+use burn::backend::autodiff::ops::{Backward, Ops, unary};
 use burn::backend::flex::FlexTensor;
 use burn::backend::ops::{ActivationOps, FloatTensorOps};
-use burn::backend::{Autodiff, Flex};
 use burn::tensor::activation::softmax;
 use burn::tensor::{DType, Tensor, TensorData};
 use rayon::prelude::*;
 
+use crate::recorded::record_unary;
 use crate::vector_math::exp;
-
-type FlexAutodiff = Autodiff<Flex, NoCheckpointing>;
 
 /// The recorded operation: its state is the output and the axis.
 #[derive(Debug)]
@@ -50,22 +48,12 @@ pub fn softmax_last<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     if let Ok(plain) = x.clone().try_into_primitive::<Flex>() {
         return Tensor::from_primitive::<Flex>(flex_softmax_last(plain));
     }
-    let Ok(tracked) = x.clone().try_into_primitive::<FlexAutodiff>() else {
-        return softmax(x, D - 1);
-    };
-    let (primitive, node) = tracked.into_parts();
-    let out = match SoftmaxBackward
-        .prepare::<NoCheckpointing>([node])
-        .compute_bound()
-        .stateful()
-    {
-        OpsKind::Tracked(prep) => {
-            let a = flex_softmax_last(primitive);
-            prep.finish((a.clone(), D - 1), a)
-        }
-        OpsKind::UnTracked(prep) => prep.finish(flex_softmax_last(primitive)),
-    };
-    Tensor::from_primitive::<FlexAutodiff>(out)
+    record_unary(SoftmaxBackward, &x, |primitive, tracked| {
+        let a = flex_softmax_last(primitive);
+        let state = tracked.then(|| (a.clone(), D - 1));
+        (a, state)
+    })
+    .unwrap_or_else(|| softmax(x, D - 1))
 }
 
 /// Softmax over the last axis of a burn-flex tensor: in place when it owns its f32 buffer
@@ -176,7 +164,11 @@ mod tests {
     fn autodiff_device_takes_the_recorded_path() {
         let device = crate::device::autodiff_device();
         let x = Tensor::<4>::random([1, 2, 3, 4], Distribution::Normal(0.0, 2.0), &device);
-        assert!(x.clone().try_into_primitive::<FlexAutodiff>().is_ok());
+        assert!(
+            x.clone()
+                .try_into_primitive::<crate::recorded::FlexAutodiff>()
+                .is_ok()
+        );
         assert_close(
             &values(softmax_last(x.clone())),
             &values(softmax(x, 3)),

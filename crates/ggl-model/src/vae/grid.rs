@@ -7,6 +7,8 @@
 //! (MODELS.md). The convolutions run once per latent; a query costs a gather of 8 corners and
 //! the MLP, and its exact spatial gradient is the interpolation's plus the MLP's.
 
+use std::sync::Arc;
+
 use burn::module::Module;
 use burn::nn::conv::{Conv3d, Conv3dConfig, ConvTranspose3d, ConvTranspose3dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig3d};
@@ -15,6 +17,7 @@ use burn::tensor::{Device, IndexingUpdateOp, Int, Tensor, TensorData};
 
 use crate::embed::PointEmbed;
 use crate::vae::sparse_conv;
+use crate::vae::weighted_gather::{GatherPlan, weighted_gather};
 use crate::vae::{Posterior, VaeConfig};
 
 /// The grid VAE's modules ([`crate::vae::VaeArchitecture::Grid`]).
@@ -657,7 +660,6 @@ fn interpolate_rows(
     with_tangents: bool,
 ) -> Interp {
     let [b, n, _] = x.dims();
-    let device = x.device();
     let mut c = corners(flat, n, size, with_tangents);
     if let Some(index) = index {
         for r in &mut c.rows {
@@ -669,18 +671,33 @@ fn interpolate_rows(
         }
     }
     let f = rows.dims()[1];
-    let idx = Tensor::<1, Int>::from_data(TensorData::new(c.rows, [b * n * 8]), &device);
-    let gathered = rows.clone().select(0, idx).reshape([b * n, 8, f]);
-    let w = Tensor::<3>::from_data(TensorData::new(c.weights, [b * n, 8, 1]), &device);
-    let features = (gathered.clone() * w).sum_dim(1).reshape([b, n, f]);
+    let corner_rows: Vec<usize> = c.rows.iter().map(|&r| r as usize).collect();
+    // The tangents' output rows are axis-major, (batch, axis, point): each a point's 8
+    // corners weighted by the weights' derivative along the axis.
     let tangents = with_tangents.then(|| {
-        let dw = Tensor::<4>::from_data(TensorData::new(c.tangents, [b * n, 3, 8, 1]), &device);
-        (gathered.unsqueeze_dim::<4>(1) * dw)
-            .sum_dim(2)
-            .reshape([b, n, 3, f])
-            .swap_dims(1, 2)
-            .reshape([b, 3 * n, f])
+        let mut index = Vec::with_capacity(24 * b * n);
+        let mut weights = Vec::with_capacity(24 * b * n);
+        for batch in 0..b {
+            for a in 0..3 {
+                for q in batch * n..(batch + 1) * n {
+                    index.extend_from_slice(&corner_rows[8 * q..8 * q + 8]);
+                    weights.extend_from_slice(&c.tangents[(3 * q + a) * 8..][..8]);
+                }
+            }
+        }
+        let plan = Arc::new(GatherPlan {
+            index,
+            weights,
+            per_row: 8,
+        });
+        weighted_gather(rows.clone(), &plan).reshape([b, 3 * n, f])
     });
+    let plan = Arc::new(GatherPlan {
+        index: corner_rows,
+        weights: c.weights,
+        per_row: 8,
+    });
+    let features = weighted_gather(rows.clone(), &plan).reshape([b, n, f]);
     Interp { features, tangents }
 }
 

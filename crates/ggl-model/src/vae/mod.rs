@@ -9,6 +9,7 @@ mod oracle;
 mod queries;
 mod query_pass;
 mod sparse_conv;
+mod weighted_gather;
 mod widen;
 
 pub use config::{GridConfig, VaeArchitecture, VaeConfig};
