@@ -13,6 +13,7 @@
 //! `1/√d` folded in too. The values are those of the tensor path up to float rounding (the
 //! tests compare them).
 
+use burn::module::Param;
 use burn::tensor::Tensor;
 use ggl_core::math::{Point3, Real};
 
@@ -58,6 +59,13 @@ fn data<const D: usize>(t: Tensor<D>) -> Vec<f32> {
         .convert::<f32>()
         .try_to_vec::<f32>()
         .expect("f32")
+}
+
+/// A layer's bias (or shift) of `len` values, zeros where it has none.
+fn bias(b: &Option<Param<Tensor<1>>>, len: usize) -> Vec<f32> {
+    b.as_ref()
+        .map(|b| data(b.val()))
+        .unwrap_or_else(|| vec![0.0; len])
 }
 
 /// A row-major matrix in a slice: its values and the stride between rows.
@@ -127,20 +135,9 @@ impl VecSetQueryPass {
         let scale = 1.0 / (d as f32).sqrt();
         // Folded in f64, then rounded once.
         let we = data(vae.embed.linear().weight.val());
-        let be = vae
-            .embed
-            .linear()
-            .bias
-            .as_ref()
-            .map(|b| data(b.val()))
-            .unwrap_or_else(|| vec![0.0; width]);
+        let be = bias(&vae.embed.linear().bias, width);
         let wq = data(attn.query().weight.val());
-        let bq = attn
-            .query()
-            .bias
-            .as_ref()
-            .map(|b| data(b.val()))
-            .unwrap_or_else(|| vec![0.0; width]);
+        let bq = bias(&attn.query().bias, width);
         let inputs = we.len() / width;
         let mut embed_query = vec![0.0f32; inputs * width];
         for i in 0..inputs {
@@ -161,26 +158,11 @@ impl VecSetQueryPass {
             })
             .collect();
         let output = data(attn.output().weight.val());
-        let output_bias = attn
-            .output()
-            .bias
-            .as_ref()
-            .map(|b| data(b.val()))
-            .unwrap_or_else(|| vec![0.0; width]);
+        let output_bias = bias(&attn.output().bias, width);
         let gamma = data(vae.out_norm.gamma.val());
-        let beta = vae
-            .out_norm
-            .beta
-            .as_ref()
-            .map(|b| data(b.val()))
-            .unwrap_or_else(|| vec![0.0; width]);
+        let beta = bias(&vae.out_norm.beta, width);
         let w_sdf = data(vae.to_sdf.weight.val());
-        let b_sdf = vae
-            .to_sdf
-            .bias
-            .as_ref()
-            .map(|b| data(b.val())[0])
-            .unwrap_or(0.0);
+        let b_sdf = bias(&vae.to_sdf.bias, 1)[0];
         let head = gamma.iter().zip(&w_sdf).map(|(g, w)| g * w).collect();
         let head_bias = beta
             .iter()
