@@ -49,9 +49,7 @@ impl PointEmbed {
     }
 
     fn freqs(&self, device: &Device) -> Tensor<4> {
-        let f: Vec<f32> = (0..self.frequencies)
-            .map(|k| (1u32 << k) as f32 * std::f32::consts::PI)
-            .collect();
+        let f = angular_frequencies(self.frequencies);
         Tensor::<4>::from_data(TensorData::new(f, [1, 1, 1, self.frequencies]), device)
     }
 
@@ -95,15 +93,23 @@ impl PointEmbed {
         self.linear.forward(self.features(x))
     }
 
+    /// [`Self::forward`], also returning the Fourier features `[B, N, 6F + 3]` that
+    /// [`Self::input_gradient`] reads.
+    pub fn forward_keeping_features(&self, x: Tensor<3>) -> (Tensor<3>, Tensor<3>) {
+        let features = self.features(x);
+        (self.linear.forward(features.clone()), features)
+    }
+
     /// The gradient in `x` `[B, N, 3]` of a scalar whose gradient in the embedding of `x` is
-    /// `g` `[B, N, width]`: the embedding's transposed Jacobian applied to `g`, all three axes
-    /// in one pass (reverse mode; [`Self::forward_with_tangents`] is the forward-mode
-    /// counterpart). It stays differentiable in `g` and the weights.
-    pub fn input_gradient(&self, x: Tensor<3>, g: Tensor<3>) -> Tensor<3> {
+    /// `g` `[B, N, width]`, given the `features` of `x` from
+    /// [`Self::forward_keeping_features`]: the embedding's transposed Jacobian applied to
+    /// `g`, all three axes in one pass (reverse mode; [`Self::forward_with_tangents`] is the
+    /// forward-mode counterpart). It stays differentiable in `g` and the weights.
+    pub fn input_gradient(&self, features: &Tensor<3>, g: Tensor<3>) -> Tensor<3> {
         let [b, n, w] = g.dims();
         let f = self.frequencies;
-        let freqs = self.freqs(&x.device());
-        let (sin, cos) = self.sin_cos_of(&self.features(x));
+        let freqs = self.freqs(&features.device());
+        let (sin, cos) = self.sin_cos_of(features);
         // Through the projection: g W^T, then split into the sin, cos and x features.
         let gf = g
             .reshape([b * n, w])
@@ -161,6 +167,13 @@ impl PointEmbed {
     }
 }
 
+/// `2^k π` for `k < frequencies`.
+fn angular_frequencies(frequencies: usize) -> Vec<f32> {
+    (0..frequencies)
+        .map(|k| (1u32 << k) as f32 * std::f32::consts::PI)
+        .collect()
+}
+
 /// The Fourier features of points `xyz` (flat, three values a point) into `out`, one row of
 /// `6 F + 3` a point: `sin(2^k π x_a)` at `a F + k`, the cosines after them, then the point.
 /// The argument is rounded to f32 as the tensor path rounds it, and [`sin_cos`] is within
@@ -183,9 +196,7 @@ unsafe fn fourier_features_avx2(xyz: &[f32], frequencies: usize, out: &mut [f32]
 
 #[inline(always)]
 fn fourier_features_portable(xyz: &[f32], f: usize, out: &mut [f32]) {
-    let freqs: Vec<f32> = (0..f)
-        .map(|k| (1u32 << k) as f32 * std::f32::consts::PI)
-        .collect();
+    let freqs = angular_frequencies(f);
     // The arguments of a point, axis-major, then their sines and cosines in one loop that
     // the compiler vectorises.
     let mut args = vec![0.0f32; 3 * f];

@@ -56,7 +56,7 @@ impl VecSetVae {
     /// # Shapes
     /// - `x`: `[B, N, 3]`, output: `([B, N], [B, N, 3])`
     pub fn sdf_with_gradient(&self, tokens: &VecSetTokens, x: Tensor<3>) -> (Tensor<2>, Tensor<3>) {
-        let e = self.embed.forward(x.clone());
+        let (e, features) = self.embed.forward_keeping_features(x);
         let (h, weights) = self.query_attn.attend_keeping_weights(e, &tokens.kv);
         let w = h.dims()[2];
         let (normed, std) = normalise(h);
@@ -71,7 +71,7 @@ impl VecSetVae {
         let nc = (normed.clone() * c.clone()).mean_dim(2);
         let dh = (c.clone() - c.mean_dim(2) - normed * nc) / std;
         let de = self.query_attn.input_gradient(weights, &tokens.kv, dh);
-        (f, self.embed.input_gradient(x, de))
+        (f, self.embed.input_gradient(&features, de))
     }
 
     /// [`Self::sdf_with_gradient`] by forward-mode tangents (three per query) through the
