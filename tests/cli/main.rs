@@ -54,4 +54,10 @@ pub fn assert_clean_failure(out: &Output, stderr: &str, needle: &str) {
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
     assert!(stderr.starts_with("error: "), "stderr: {stderr}");
     assert!(stderr.contains(needle), "stderr lacks {needle:?}: {stderr}");
+    let line = stderr.lines().next().unwrap_or_default();
+    let parts: Vec<&str> = line.split(": ").collect();
+    assert!(
+        parts.windows(2).all(|w| w[0] != w[1]),
+        "a cause is printed twice: {stderr}"
+    );
 }

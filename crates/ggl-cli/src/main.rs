@@ -3,6 +3,7 @@
 mod alloc;
 mod cli;
 mod commands;
+mod error_message;
 mod output;
 mod progress;
 
@@ -24,7 +25,7 @@ fn main() -> ExitCode {
             {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", error_message::error_message(&err));
             ExitCode::FAILURE
         }
     }
