@@ -18,7 +18,7 @@ pub struct ImportFurnitureArgs {
     #[arg(long = "library", required = true, value_name = "COLLECTION=FOLDER", value_parser = library)]
     pub libraries: Vec<(String, PathBuf)>,
     /// Output folder: OUT/<category>/<collection>-<id>.ply and OUT/index.json.
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "output")]
     pub out: PathBuf,
     /// Keep only these categories, comma-separated; all by default.
     #[arg(long, value_delimiter = ',', value_parser = PossibleValuesParser::new(FURNITURE_CATEGORIES))]
@@ -63,7 +63,7 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Output folder: one PLY per shape under OUT/<category>/, and OUT/index.json.
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "output")]
     pub out: PathBuf,
     /// The split (the splits never share a shape).
     #[arg(long, value_enum, default_value_t = Split::Train)]
@@ -87,7 +87,7 @@ pub struct RenderArgs {
     #[arg(long, value_delimiter = ',')]
     pub labels: Option<Vec<String>>,
     /// The PNG to write.
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "output")]
     pub out: PathBuf,
     /// Side of each view in pixels.
     #[arg(long, default_value_t = 320)]
@@ -131,7 +131,7 @@ pub struct PrepareArgs {
     #[arg(long)]
     pub meshes: PathBuf,
     /// Folder to write one .npz per mesh into (created if missing).
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "output")]
     pub out: PathBuf,
     /// Surface points (with normals) per mesh.
     #[arg(long, default_value_t = 32_768)]
@@ -170,10 +170,10 @@ pub struct PrepareArgs {
 #[derive(Debug, Args)]
 pub struct NormalsArgs {
     /// The point cloud (PLY, XYZ, NPY, NPZ, OBJ); normals it carries are replaced.
-    #[arg(long)]
+    #[arg(short, long)]
     pub input: PathBuf,
     /// The cloud with its normals (PLY, XYZ or NPY).
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "out")]
     pub output: PathBuf,
     /// Neighbours of each point for its normal and its orientation.
     #[arg(long, default_value_t = 30)]
@@ -195,13 +195,13 @@ pub struct NormalsArgs {
 #[derive(Debug, Args)]
 pub struct ScanArgs {
     /// The mesh to scan (PLY, OBJ), in any frame and scale.
-    #[arg(long)]
+    #[arg(short, long)]
     pub input: PathBuf,
     /// The kind of scan.
     #[arg(long, value_enum)]
     pub mode: ScanMode,
     /// The point cloud to write (PLY, XYZ or NPY), in the mesh's frame.
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "output")]
     pub out: PathBuf,
     /// Seed of the viewpoints, the noise and the cut.
     #[arg(long, default_value_t = 0)]

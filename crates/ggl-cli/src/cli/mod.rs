@@ -72,3 +72,42 @@ pub enum TrainCommand {
     /// Train the latent denoiser on encodings of a trained VAE.
     Prior(TrainPriorArgs),
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+    use std::path::Path;
+
+    #[test]
+    fn the_argument_definitions_are_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn input_and_output_take_short_flags_and_either_long_name() {
+        for args in [
+            ["ggl", "reconstruct", "-i", "scan.ply", "-o", "mesh.ply"],
+            [
+                "ggl",
+                "reconstruct",
+                "--input",
+                "scan.ply",
+                "--out",
+                "mesh.ply",
+            ],
+        ] {
+            let Command::Reconstruct(r) = Cli::try_parse_from(args).unwrap().command else {
+                panic!("{args:?} is not `reconstruct`");
+            };
+            assert_eq!(r.input, Path::new("scan.ply"));
+            assert_eq!(r.output, Path::new("mesh.ply"));
+        }
+        let args = ["ggl", "train", "vae", "--data", "d", "--output", "run"];
+        let Command::Train(TrainCommand::Vae(t)) = Cli::try_parse_from(args).unwrap().command
+        else {
+            panic!("{args:?} is not `train vae`");
+        };
+        assert_eq!(t.run.out, Path::new("run"));
+    }
+}

@@ -27,10 +27,10 @@ fn method_parser(keep: fn(&Method) -> bool) -> impl TypedValueParser<Value = Met
 #[derive(Debug, Args)]
 pub struct ReconstructArgs {
     /// The point cloud (PLY, OBJ, XYZ, NPY, NPZ), in any frame and scale.
-    #[arg(long)]
+    #[arg(short, long)]
     pub input: PathBuf,
     /// The mesh to write (PLY or OBJ), in the input's frame.
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "out")]
     pub output: PathBuf,
     /// The kind of scan, which picks the sampler's settings: sparse (also `constant`: sigma
     /// held constant) or incomplete (also `cosine`: sigma annealed by a cosine, then held).
@@ -166,7 +166,7 @@ pub struct SampleArgs {
     #[arg(long, default_value_t = 8)]
     pub count: usize,
     /// Output folder: sample-<k>.ply per shape, grid.png and report.json.
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "output")]
     pub out: PathBuf,
     /// Noise levels of the reverse diffusion (Heun steps).
     #[arg(long, default_value_t = 64)]
@@ -207,7 +207,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 5)]
     pub per_category: usize,
     /// Output folder; an interrupted run resumes from it.
-    #[arg(long, default_value = "bench")]
+    #[arg(short, long, visible_alias = "output", default_value = "bench")]
     pub out: PathBuf,
     /// The settings of every sampler (DPS keeps its own noise levels and step size).
     #[command(flatten)]
@@ -232,7 +232,7 @@ pub struct BenchArgs {
 #[derive(Debug, Args)]
 pub struct DemoArgs {
     /// Output folder: scan.ply, mesh.ply, ground_truth.ply, report.json and demo.png.
-    #[arg(long, default_value = "demo")]
+    #[arg(short, long, visible_alias = "output", default_value = "demo")]
     pub out: PathBuf,
     /// The category of the held-out shape.
     #[arg(long, value_enum, default_value_t = Category::Chair)]

@@ -11,7 +11,7 @@ pub struct TrainRunArgs {
     #[arg(long)]
     pub data: PathBuf,
     /// Run folder to write: config.json, model.bpk, checkpoints, loss.csv, loss.png.
-    #[arg(long)]
+    #[arg(short, long, visible_alias = "output")]
     pub out: PathBuf,
     /// JSON with optional "model" (architecture) and "train" (optimisation) sections.
     #[arg(long)]
