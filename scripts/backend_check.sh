@@ -33,10 +33,10 @@ env $GPU_ENV "$GPU" train vae --data "$WORK/data" --out "$WORK/gpu" --config "$C
   --steps "$STEPS" --init "$WORK/init"
 
 echo "step cpu_loss gpu_loss"
-paste -d, "$WORK/cpu/loss.csv" "$WORK/gpu/loss.csv" | awk -F, -v n="$(head -1 "$WORK/cpu/loss.csv" | tr ',' '\n' | wc -l)" '
+paste -d, <(cut -d, -f1,2 "$WORK/cpu/loss.csv") <(cut -d, -f2 "$WORK/gpu/loss.csv") | awk -F, '
   NR > 1 {
-    a = $2; b = $(n + 2); d = a - b; if (d < 0) d = -d
-    printf "%s %.6g %.6g\n", $1, a, b
-    if (d > 1e-4 * (a < 0 ? -a : a)) bad = 1
+    d = $2 - $3; if (d < 0) d = -d
+    printf "%s %.6g %.6g\n", $1, $2, $3
+    if (d > 1e-4 * ($2 < 0 ? -$2 : $2)) bad = 1
   }
   END { if (bad) { print "the backends disagree"; exit 1 } print "the backends agree to 1e-4 relative" }'
