@@ -207,3 +207,54 @@ fn a_grid_prior_encodes_from_fewer_points_than_the_grid_has_cells() {
         "{losses:?}"
     );
 }
+
+/// A prior trained on the posterior means measures the means' scale, which lacks the
+/// posterior's own variance that the samples carry: a VAE trained two steps still has a
+/// posterior of about unit variance, so the samples' scale is well above the means'.
+#[test]
+fn a_prior_on_posterior_means_measures_the_means_scale_not_the_samples() {
+    let _turn = crate::common::TRAINING
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let (data, vae, _, dc) = trained_grid_vae(dir.path(), 2);
+    let ad = Device::flex().autodiff();
+    let scale = |name: &str, posterior_means: bool| {
+        let prior = dir.path().join(name);
+        let train = TrainPriorConfig {
+            posterior_means,
+            ..tiny_prior_train(1)
+        };
+        train_prior(&vae, &data, &prior, &dc, &train, false, &ad, &mut |_| {}).unwrap();
+        let text = std::fs::read_to_string(prior.join("config.json")).unwrap();
+        let config: DenoiserConfig = serde_json::from_str(&text).unwrap();
+        config.latent_scale
+    };
+    let (samples, means) = (scale("samples", false), scale("means", true));
+    assert!(
+        means > 0.0 && samples > 1.2 * means,
+        "samples {samples}, means {means}"
+    );
+
+    // The loss per sigma on the means is the same from one call to the next: the means draw
+    // nothing from the random stream that the noise draws from.
+    let prior = dir.path().join("means");
+    let config = SigmaLossConfig {
+        sigmas: vec![0.05, 1.0],
+        draws: 1,
+        input_points: 256,
+        posterior_means: true,
+        ..Default::default()
+    };
+    let first = prior_sigma_losses(&vae, &prior, &data, &config, &ad).unwrap();
+    assert_eq!(
+        first,
+        prior_sigma_losses(&vae, &prior, &data, &config, &ad).unwrap()
+    );
+    let on_samples = SigmaLossConfig {
+        posterior_means: false,
+        ..config.clone()
+    };
+    let other = prior_sigma_losses(&vae, &prior, &data, &on_samples, &ad).unwrap();
+    assert_ne!(first, other, "means and samples are different latents");
+}

@@ -162,16 +162,22 @@ pub fn prior(args: &TrainPriorArgs) -> anyhow::Result<ExitCode> {
         )
     })?;
     if let Some(held_out) = &args.held_out {
-        sigma_losses(args, held_out, train.input_points)?;
+        sigma_losses(args, held_out, &train)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
 /// The loss per noise level on the held-out and the training shapes, into OUT/sigma_loss.json.
-fn sigma_losses(args: &TrainPriorArgs, held_out: &Path, input_points: usize) -> anyhow::Result<()> {
+/// Measured on latents of the kind the prior trains on (posterior samples or means).
+fn sigma_losses(
+    args: &TrainPriorArgs,
+    held_out: &Path,
+    train: &TrainPriorConfig,
+) -> anyhow::Result<()> {
     let config = SigmaLossConfig {
         sigmas: args.sigmas.clone(),
-        input_points,
+        input_points: train.input_points,
+        posterior_means: train.posterior_means,
         ..Default::default()
     };
     let device = autodiff_device();

@@ -73,6 +73,22 @@ impl LatentCache {
         self.class.len()
     }
 
+    /// Entry `e` with its class: the posterior mean when `means` is set, else a posterior
+    /// sample (which draws from `rng`; the mean draws nothing).
+    pub(crate) fn draw<R: rand::Rng + ?Sized>(
+        &self,
+        e: usize,
+        means: bool,
+        rng: &mut R,
+    ) -> (Vec<f32>, i64) {
+        if means {
+            let r = e * self.len..(e + 1) * self.len;
+            (self.mean[r].to_vec(), self.class[e])
+        } else {
+            self.sample(e, rng)
+        }
+    }
+
     /// A posterior sample of entry `e`, with its class.
     pub(crate) fn sample<R: rand::Rng + ?Sized>(&self, e: usize, rng: &mut R) -> (Vec<f32>, i64) {
         let r = e * self.len..(e + 1) * self.len;

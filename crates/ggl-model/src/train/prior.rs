@@ -19,7 +19,8 @@ use crate::vae::{Vae, VaeArchitecture, VaeConfig};
 use crate::{ModelError, Result};
 
 /// How the denoiser is trained: `ln sigma ~ N(mean, std^2)`, loss
-/// `mean (1 + sigma^2) (eps_hat - eps)^2` on encoder posterior samples of fresh surface samples.
+/// `mean (1 + sigma^2) (eps_hat - eps)^2` on encoder posterior samples (or means) of fresh
+/// surface samples.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainPriorConfig {
@@ -47,6 +48,12 @@ pub struct TrainPriorConfig {
     /// Encodings of each training shape, each from its own draw of input points, computed
     /// once before the first step; every batch draws posterior samples of them. Default 4.
     pub encodings_per_shape: usize,
+    /// Train on the encodings' posterior means instead of posterior samples (and measure the
+    /// latent scale on them). A posterior sample carries the posterior's own noise, which no
+    /// denoiser can tell from the noise it is trained to predict when sigma is below the
+    /// posterior's standard deviation; the means leave the small sigma learnable. Default
+    /// false.
+    pub posterior_means: bool,
 }
 
 impl Default for TrainPriorConfig {
@@ -63,6 +70,7 @@ impl Default for TrainPriorConfig {
             checkpoint_seconds: 120.0,
             input_points: 2048,
             encodings_per_shape: 4,
+            posterior_means: false,
         }
     }
 }
@@ -121,7 +129,7 @@ pub fn train_prior(
     if ckpt.is_none() && tc.measure_latent_scale {
         let mut rng = seeded(derive_seed(tc.seed, "latent-scale"));
         let z: Vec<f32> = (0..cache.entries())
-            .flat_map(|e| cache.sample(e, &mut rng).0)
+            .flat_map(|e| cache.draw(e, tc.posterior_means, &mut rng).0)
             .collect();
         let mean = z.iter().map(|&v| v as f64).sum::<f64>() / z.len() as f64;
         let var = z.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / z.len() as f64;
@@ -162,7 +170,8 @@ pub fn train_prior(
             );
             let (mut z, mut classes) = (Vec::with_capacity(b * m * c), Vec::with_capacity(b));
             for _ in 0..b {
-                let (zi, ci) = cache.sample(rng.random_range(0..cache.entries()), &mut rng);
+                let e = rng.random_range(0..cache.entries());
+                let (zi, ci) = cache.draw(e, tc.posterior_means, &mut rng);
                 z.extend(zi.iter().map(|v| v / dc.latent_scale));
                 classes.push(ci);
             }

@@ -29,6 +29,9 @@ pub struct SigmaLossConfig {
     pub batch: usize,
     /// Seed of the encodings' input points, the posterior samples and the noise.
     pub seed: u64,
+    /// Measure on the posterior means instead of posterior samples (as a prior trained with
+    /// `posterior_means` sees them). Default false.
+    pub posterior_means: bool,
 }
 
 impl Default for SigmaLossConfig {
@@ -39,6 +42,7 @@ impl Default for SigmaLossConfig {
             input_points: 1024,
             batch: 16,
             seed: 0,
+            posterior_means: false,
         }
     }
 }
@@ -58,7 +62,8 @@ pub struct SigmaLoss {
 }
 
 /// The loss of the denoiser in `prior_run` at each of `config.sigmas`, on one posterior sample
-/// of one encoding of each shape under `data`, encoded by the VAE in `vae_run`.
+/// (or the posterior mean) of one encoding of each shape under `data`, encoded by the VAE in
+/// `vae_run`.
 pub fn prior_sigma_losses(
     vae_run: &Path,
     prior_run: &Path,
@@ -108,7 +113,7 @@ pub fn prior_sigma_losses(
     let mut rng = seeded(derive_seed(config.seed, "sigma-loss"));
     let latents: Vec<(Vec<f32>, i64)> = (0..cache.entries())
         .map(|e| {
-            let (z, class) = cache.sample(e, &mut rng);
+            let (z, class) = cache.draw(e, config.posterior_means, &mut rng);
             (z.into_iter().map(|v| v / dc.latent_scale).collect(), class)
         })
         .collect();
