@@ -46,7 +46,8 @@ pub struct TrainPriorConfig {
     /// Input points of each encoding (noise and outliers are off).
     pub input_points: usize,
     /// Encodings of each training shape, each from its own draw of input points, computed
-    /// once before the first step; every batch draws posterior samples of them. Default 4.
+    /// once before the first step; every batch draws posterior samples (or, with
+    /// `posterior_means`, the means) of them. Default 4.
     pub encodings_per_shape: usize,
     /// Train on the encodings' posterior means instead of posterior samples (and measure the
     /// latent scale on them). A posterior sample carries the posterior's own noise, which no
