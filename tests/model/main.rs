@@ -8,6 +8,7 @@ mod gaps;
 mod gradients;
 mod init_and_persistence;
 mod local;
+mod normals;
 mod overfit;
 mod prior;
 mod settings;

@@ -110,6 +110,10 @@ pub struct BatchConfig {
     /// Of the volume and near-surface points, how many per shape also carry the eikonal term
     /// (its spatial gradient costs about 3 evaluations). Default 512.
     pub eikonal_points: usize,
+    /// Of the surface points, how many per shape also carry the normal term (the field's
+    /// gradient matched to the surface normal, IGR's `‖∇f(x) − n(x)‖`; it costs as the
+    /// eikonal points do). Default 0.
+    pub normal_points: usize,
     /// Mean of the exponential distribution of the per-shape input noise std (unit-sphere
     /// frame). Default 0.005; 0 turns noise off.
     pub noise_std_mean: f32,
@@ -129,6 +133,7 @@ impl Default for BatchConfig {
             thin_points: 0,
             surface_points: 1024,
             eikonal_points: 512,
+            normal_points: 0,
             noise_std_mean: 0.005,
             outlier_probability: 0.5,
             outlier_fraction_max: 0.05,
@@ -146,6 +151,9 @@ pub struct ShapeBatch {
     pub points: Vec<f32>,
     /// Their target signed distances (0 on the surface).
     pub sdf: Vec<f32>,
+    /// The outward normals of the surface points (the last `surface_points` of `points`),
+    /// `[surface_points * 3]`.
+    pub normals: Vec<f32>,
 }
 
 fn pick<R: rand::Rng + ?Sized>(rng: &mut R, len: usize, n: usize) -> Vec<usize> {
@@ -238,14 +246,18 @@ pub fn draw_shape_batch<R: rand::Rng + ?Sized>(
             sdf.push(from_sdf[i]);
         }
     }
+    let mut normals = Vec::with_capacity(cfg.surface_points * 3);
     for i in pick(rng, s.surface_points.len(), cfg.surface_points) {
         push(&mut points, &s.surface_points[i]);
         sdf.push(0.0);
+        let n = s.surface_normals[i];
+        normals.extend_from_slice(&[n.x, n.y, n.z]);
     }
     Ok(ShapeBatch {
         input,
         queries,
         points,
         sdf,
+        normals,
     })
 }

@@ -4,12 +4,14 @@ pub mod checkpoint;
 pub mod data;
 mod latent_cache;
 pub mod log;
+mod normal_term;
 mod prior;
 mod prior_eval;
 mod schedule;
 pub(crate) mod session;
 mod vae;
 
+pub use normal_term::normal_term;
 pub use prior::{TrainPriorConfig, train_prior};
 pub use prior_eval::{SigmaLoss, SigmaLossConfig, prior_sigma_losses};
 pub use schedule::{LrDecay, LrSchedule};

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::run::{CONFIG_FILE, WEIGHTS_FILE, load_run, read_config, write_config};
 use crate::train::data::{BatchConfig, ShapeSet, draw_shape_batch};
+use crate::train::normal_term::normal_term;
 use crate::train::session::{LoopSettings, open_run, run_steps, sharded};
 use crate::train::{LrDecay, LrSchedule, StepReport, TrainSummary};
 use crate::vae::{Vae, VaeConfig, check_widening};
@@ -18,7 +19,8 @@ use crate::{ModelError, Result};
 
 /// How the VAE is trained. The loss is docs/REFERENCE.md's:
 /// `L1(volume) + near_weight * L1(near) + surface_weight * mean|f(surface)| +
-/// eikonal_weight * eikonal + kl_weight * KL`.
+/// eikonal_weight * eikonal + kl_weight * KL`, plus `normal_weight * mean‖∇f(surface) − n‖`
+/// when `normal_weight` is set.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainVaeConfig {
@@ -47,6 +49,13 @@ pub struct TrainVaeConfig {
     pub eikonal_weight: f32,
     /// Weight of the KL term (reference 1e-3).
     pub kl_weight: f32,
+    /// Weight of the normal term: the mean of `‖∇f(x) − n(x)‖` over the first
+    /// `data.normal_points` surface points of each shape, `n` the surface's outward normal
+    /// there (IGR's normal term). It asks the field to turn at the surface as the shape does,
+    /// so a thin part's two faces, whose normals point apart, pull the field below zero between
+    /// them. Default 0 (no term and no `normal` column in `loss.csv`); when set,
+    /// `data.normal_points` must be positive.
+    pub normal_weight: f32,
     /// Seed of initialisation and of every batch.
     pub seed: u64,
     /// Seconds between checkpoints. Default 120.
@@ -92,6 +101,7 @@ impl Default for TrainVaeConfig {
             surface_weight: 1.0,
             eikonal_weight: 1e-3,
             kl_weight: 1e-3,
+            normal_weight: 0.0,
             seed: 0,
             checkpoint_seconds: 120.0,
             max_seconds: None,
@@ -124,10 +134,20 @@ const COLUMNS: [&str; 7] = [
     "seconds",
 ];
 
-/// The pieces of one step's loss.
+/// The columns of `loss.csv`: [`COLUMNS`], with `normal` before `seconds` when the run has
+/// the normal term (runs without it keep the columns they always had, and resume as before).
+fn columns(tc: &TrainVaeConfig) -> Vec<&'static str> {
+    let mut c = COLUMNS.to_vec();
+    if tc.normal_weight != 0.0 {
+        c.insert(c.len() - 1, "normal");
+    }
+    c
+}
+
+/// The pieces of one step's loss, in the order of [`columns`].
 struct LossParts {
     total: Tensor<1>,
-    parts: [Tensor<1>; 5],
+    parts: Vec<Tensor<1>>,
 }
 
 /// One step's shapes, drawn on the calling thread (every random number of the step is drawn
@@ -138,6 +158,8 @@ struct VaeBatch {
     queries: Vec<f32>,
     points: Vec<f32>,
     sdf: Vec<f32>,
+    /// `[shapes * surface_points * 3]`
+    normals: Vec<f32>,
     noise: Vec<f32>,
 }
 
@@ -150,8 +172,8 @@ fn draw_vae_batch(
     let mut rng = seeded(derive_seed(tc.seed, &format!("vae-step-{step}")));
     let b = tc.batch;
     let d = &tc.data;
-    let (mut input, mut queries, mut points, mut sdf) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut input, mut queries, mut points, mut sdf, mut normals) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..b {
         let s = &set.samples[rng.random_range(0..set.samples.len())];
         let sb = draw_shape_batch(s, d, vc.query_tokens(), &mut rng)?;
@@ -159,6 +181,7 @@ fn draw_vae_batch(
         queries.extend(sb.queries);
         points.extend(sb.points);
         sdf.extend(sb.sdf);
+        normals.extend(sb.normals);
     }
     let noise: Vec<f32> = (0..b * vc.latent_len())
         .map(|_| StandardNormal.sample(&mut rng))
@@ -169,6 +192,7 @@ fn draw_vae_batch(
         queries,
         points,
         sdf,
+        normals,
         noise,
     })
 }
@@ -218,14 +242,24 @@ fn vae_loss(
         (d.eikonal_points / 2).min(v),
         (d.eikonal_points - d.eikonal_points / 2).min(d.near_points),
     );
-    let eik_points = Tensor::cat(
-        vec![
-            points.clone().slice([0..b, 0..ev, 0..3]),
-            points.slice([0..b, v..v + en, 0..3]),
-        ],
-        1,
-    );
-    let (_, g) = vae.sdf_with_gradient(&tokens, eik_points);
+    // The normal term's points are the first surface points; their gradients come from the
+    // same pass as the eikonal points'.
+    let nn = if tc.normal_weight != 0.0 {
+        d.normal_points.min(d.surface_points)
+    } else {
+        0
+    };
+    let s0 = v + n;
+    let mut grad_points = vec![
+        points.clone().slice([0..b, 0..ev, 0..3]),
+        points.clone().slice([0..b, v..v + en, 0..3]),
+    ];
+    if nn > 0 {
+        grad_points.push(points.clone().slice([0..b, s0..s0 + nn, 0..3]));
+    }
+    let (_, g_all) = vae.sdf_with_gradient(&tokens, Tensor::cat(grad_points, 1));
+    let ne = ev + en;
+    let g = g_all.clone().slice([0..b, 0..ne, 0..3]);
     let target = Tensor::<2>::from_data(TensorData::new(rows(&batch.sdf, nq), [b, nq]), device);
     let err = (f.clone() - target).abs();
     let volume = err.clone().slice([0..b, 0..v]).mean();
@@ -234,15 +268,32 @@ fn vae_loss(
     let gn = g.powi_scalar(2).sum_dim(2).add_scalar(1e-12).sqrt();
     let eikonal = gn.sub_scalar(1.0).powi_scalar(2).mean();
     let kl = posterior.kl();
-    let total = volume.clone()
+    let mut total = volume.clone()
         + near.clone().mul_scalar(tc.near_weight)
         + surface.clone().mul_scalar(tc.surface_weight)
         + eikonal.clone().mul_scalar(tc.eikonal_weight)
         + kl.clone().mul_scalar(tc.kl_weight);
     let w = |t: Tensor<1>| t.mul_scalar(share);
+    let mut parts = vec![w(volume), w(near), w(surface), w(eikonal), w(kl)];
+    if tc.normal_weight != 0.0 {
+        let normal = if nn > 0 {
+            let sp = d.surface_points;
+            let normals = Tensor::<3>::from_data(
+                TensorData::new(rows(&batch.normals, sp * 3), [b, sp, 3]),
+                device,
+            )
+            .slice([0..b, 0..nn, 0..3]);
+            let gs = g_all.slice([0..b, ne..ne + nn, 0..3]);
+            normal_term(gs, normals)
+        } else {
+            Tensor::<1>::zeros([1], device)
+        };
+        total = total + normal.clone().mul_scalar(tc.normal_weight);
+        parts.push(w(normal));
+    }
     LossParts {
         total: w(total),
-        parts: [w(volume), w(near), w(surface), w(eikonal), w(kl)],
+        parts,
     }
 }
 
@@ -268,6 +319,13 @@ pub fn train_vae(
         return Err(ModelError::InvalidSetting(
             "steps and batch must be positive".into(),
         ));
+    }
+    if tc.normal_weight != 0.0 && tc.data.normal_points.min(tc.data.surface_points) == 0 {
+        return Err(ModelError::InvalidSetting(format!(
+            "normal_weight is {} but no surface point carries the normal term (set \
+             data.normal_points and data.surface_points above 0)",
+            tc.normal_weight
+        )));
     }
     let set = ShapeSet::load(data)?;
     let asked = [
@@ -337,11 +395,12 @@ pub fn train_vae(
         .with_beta_2(tc.betas.1)
         .with_weight_decay(tc.weight_decay)
         .init();
+    let log_columns = columns(&tc);
     let settings = LoopSettings {
         out,
         config: &vc,
         title: "VAE training loss",
-        columns: &COLUMNS,
+        columns: &log_columns,
         steps: tc.steps,
         lr: LrSchedule {
             peak: tc.lr,
@@ -364,7 +423,7 @@ pub fn train_vae(
             sharded(vae, shards, |vae, k| {
                 let range = tc.batch * k / shards..tc.batch * (k + 1) / shards;
                 let l = vae_loss(vae, &batch, range, &vc, &tc, device);
-                Ok((l.total, l.parts.to_vec()))
+                Ok((l.total, l.parts))
             })
         },
         on_step,
