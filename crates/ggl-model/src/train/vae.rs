@@ -275,19 +275,15 @@ fn vae_loss(
         + kl.clone().mul_scalar(tc.kl_weight);
     let w = |t: Tensor<1>| t.mul_scalar(share);
     let mut parts = vec![w(volume), w(near), w(surface), w(eikonal), w(kl)];
+    // `train_vae` refuses a normal weight with no points to carry it, so `nn > 0` here.
     if tc.normal_weight != 0.0 {
-        let normal = if nn > 0 {
-            let sp = d.surface_points;
-            let normals = Tensor::<3>::from_data(
-                TensorData::new(rows(&batch.normals, sp * 3), [b, sp, 3]),
-                device,
-            )
-            .slice([0..b, 0..nn, 0..3]);
-            let gs = g_all.slice([0..b, ne..ne + nn, 0..3]);
-            normal_term(gs, normals)
-        } else {
-            Tensor::<1>::zeros([1], device)
-        };
+        let sp = d.surface_points;
+        let normals = Tensor::<3>::from_data(
+            TensorData::new(rows(&batch.normals, sp * 3), [b, sp, 3]),
+            device,
+        )
+        .slice([0..b, 0..nn, 0..3]);
+        let normal = normal_term(g_all.slice([0..b, ne..ne + nn, 0..3]), normals);
         total = total + normal.clone().mul_scalar(tc.normal_weight);
         parts.push(w(normal));
     }
