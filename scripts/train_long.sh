@@ -8,6 +8,7 @@
 #   scripts/train_long.sh eval    measure the current checkpoint once on the held-out shapes
 #   scripts/train_long.sh chairs  measure it on the four training chairs with slatted backs
 #                                 (MODELS.md, "What limits the slats"), with their picture
+#   scripts/train_long.sh heldout-chairs  the same on the first five held-out test chairs
 #   scripts/train_long.sh save    copy the latest checkpoint (weights, optimiser state, step),
 #                                 the configs and the logs into training/vae/, to be committed
 #   scripts/train_long.sh prior   train the prior (configs/long-prior.json) on the latents of the
@@ -143,18 +144,28 @@ evaluate() {
 # trained on. One line of $RUN/chairs.csv per measurement (step, hours, CD x100, CA), and the
 # picture of the four in $WORK/eval-chairs/bench/clean/grid.png.
 SLATTED=${SLATTED:-"00009 00024 00034 00046"}
-chairs() {
-  local dir="$WORK/eval-chairs" row id
+# The first five held-out test chairs (three of them slatted, gaps 0.035-0.14 wide in the unit
+# frame): $RUN/heldout-chairs.csv and $WORK/eval-heldout-chairs/bench/clean/grid.png.
+HELDOUT_CHAIRS=${HELDOUT_CHAIRS:-"00000 00001 00002 00003 00004"}
+
+# Measure the run's latest checkpoint on chair meshes $3 of split $2 (under folder $1), from
+# clean input, meshed at 256^3, appending a line to $RUN/$4.
+measure_chairs() {
+  local dir="$WORK/$1" split=$2 ids=$3 csv=$4 row id src
   row=$(snapshot "$dir") || return 1
-  mkdir -p "$dir/meshes/chair"
-  for id in $SLATTED; do cp "$WORK/synth/chair/chair-train-s0-$id.ply" "$dir/meshes/chair/"; done
-  "$GGL" bench --data "$dir/meshes" --mode clean --samplers encoder --pictures 4 \
+  rm -rf "$dir/meshes" "$dir/bench" && mkdir -p "$dir/meshes/chair"
+  src="$WORK/synth"
+  [ "$split" = test ] && src="$WORK/test"
+  for id in $ids; do cp "$src/chair/chair-$split-s0-$id.ply" "$dir/meshes/chair/"; done
+  "$GGL" bench --data "$dir/meshes" --mode clean --samplers encoder --pictures 5 \
     --resolution 256 --model "$dir/model" --out "$dir/bench" >"$dir/bench.log"
   row="$row,$(encoder_row "$dir/bench/clean/table.md")"
-  [ -f "$RUN/chairs.csv" ] || echo "step,hours,cd,ca" >"$RUN/chairs.csv"
-  echo "$row" >>"$RUN/chairs.csv"
-  echo "training chairs at step ${row%%,*}: $row (picture: $dir/bench/clean/grid.png)"
+  [ -f "$RUN/$csv" ] || echo "step,hours,cd,ca" >"$RUN/$csv"
+  echo "$row" >>"$RUN/$csv"
+  echo "$split chairs at step ${row%%,*}: $row (picture: $dir/bench/clean/grid.png)"
 }
+chairs() { measure_chairs eval-chairs train "$SLATTED" chairs.csv; }
+heldout_chairs() { measure_chairs eval-heldout-chairs test "$HELDOUT_CHAIRS" heldout-chairs.csv; }
 
 save() {
   [ -f "$RUN/checkpoint/state.json" ] || { echo "no checkpoint in $RUN" >&2; return 1; }
@@ -163,7 +174,7 @@ save() {
   copy_checkpoint "$RUN" "$tmp/checkpoint"
   cp "$RUN"/{config.json,train.json,loss.csv} "$tmp/"
   [ -f "$RUN/loss.png" ] && cp "$RUN/loss.png" "$tmp/"
-  for f in heldout.csv chairs.csv; do
+  for f in heldout.csv chairs.csv heldout-chairs.csv; do
     [ -f "$RUN/$f" ] && cp "$RUN/$f" "$tmp/"
   done
   rm -rf "$SAVED" && mv "$tmp" "$SAVED"
@@ -261,9 +272,10 @@ case "${1:-}" in
   train) train ;;
   eval) evaluate ;;
   chairs) chairs ;;
+  heldout-chairs) heldout_chairs ;;
   save) save ;;
   prior) prior ;;
   prior-save) prior_save ;;
   install) install ;;
-  *) sed -n 2,26p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+  *) sed -n 2,27p "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
 esac
