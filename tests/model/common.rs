@@ -110,6 +110,7 @@ pub fn tiny_grid_vae() -> VaeConfig {
         hidden: 16,
         fine_features: 0,
         local_frequencies: 0,
+        interpolation: Default::default(),
     };
     VaeConfig {
         frequencies: 4,
@@ -121,5 +122,12 @@ pub fn tiny_grid_vae() -> VaeConfig {
 pub fn tiny_fine_grid_vae() -> VaeConfig {
     let mut config = tiny_grid_vae();
     config.grid.fine_features = 8;
+    config
+}
+
+/// [`tiny_grid_vae`] reading its feature grid with the quadratic B-spline.
+pub fn tiny_bspline_grid_vae() -> VaeConfig {
+    let mut config = tiny_grid_vae();
+    config.grid.interpolation = ggl_model::vae::Interpolation::Bspline;
     config
 }

@@ -104,6 +104,13 @@ fn fine_grid_spatial_gradient_matches_central_differences() {
     spatial_gradient_check(&crate::common::tiny_fine_grid_vae(), 1e-3);
 }
 
+/// The same with the B-spline interpolation, whose 27 weights per query and their
+/// derivatives are computed apart from the trilinear ones.
+#[test]
+fn bspline_grid_spatial_gradient_matches_central_differences() {
+    spatial_gradient_check(&crate::common::tiny_bspline_grid_vae(), 1e-3);
+}
+
 #[test]
 fn eikonal_gradient_in_the_latent_matches_central_differences() {
     eikonal_gradient_check(&tiny());
@@ -121,6 +128,11 @@ fn grid_eikonal_gradient_in_the_latent_matches_central_differences() {
 #[test]
 fn fine_grid_eikonal_gradient_in_the_latent_matches_central_differences() {
     eikonal_gradient_check_at(&crate::common::tiny_fine_grid_vae(), 3.0);
+}
+
+#[test]
+fn bspline_grid_eikonal_gradient_in_the_latent_matches_central_differences() {
+    eikonal_gradient_check_at(&crate::common::tiny_bspline_grid_vae(), 2.0);
 }
 
 fn eikonal_gradient_check(config: &VaeConfig) {
@@ -395,6 +407,13 @@ fn grid_at_the_queries_cells_matches_the_full_grid() {
 #[test]
 fn fine_grid_at_the_queries_cells_matches_the_full_grid() {
     grid_at_the_queries_cells_check(crate::common::tiny_fine_grid_vae());
+}
+
+/// The same with the B-spline, whose queries read 27 cells each: the cells computed must
+/// cover all of them.
+#[test]
+fn bspline_grid_at_the_queries_cells_matches_the_full_grid() {
+    grid_at_the_queries_cells_check(crate::common::tiny_bspline_grid_vae());
 }
 
 fn grid_at_the_queries_cells_check(mut config: VaeConfig) {

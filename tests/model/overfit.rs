@@ -39,6 +39,7 @@ fn the_grid_vae_overfits_a_few_shapes_far_better_than_a_sphere() {
         hidden: 32,
         fine_features: 0,
         local_frequencies: 0,
+        interpolation: Default::default(),
     };
     overfits(&VaeConfig::grid(grid, 8, 32), 300, 0.5);
 }

@@ -92,6 +92,7 @@ fn small_grid_vae() -> VaeConfig {
         hidden: 16,
         fine_features: 0,
         local_frequencies: 0,
+        interpolation: Default::default(),
     };
     VaeConfig {
         frequencies: 4,

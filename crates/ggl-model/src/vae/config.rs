@@ -41,6 +41,27 @@ pub struct GridConfig {
     /// embedding's projection starts at zero, so a model with them starts as the same model
     /// without (`ggl train vae --init`).
     pub local_frequencies: usize,
+    /// How the feature grid is read at a query ([`Interpolation`]). Default `trilinear`, the
+    /// interpolation of every model trained before the choice existed.
+    #[serde(default)]
+    pub interpolation: Interpolation,
+}
+
+/// How the decoder reads its cell-centred feature grid at a query point.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interpolation {
+    /// The 8 surrounding cells, weighted trilinearly. The features are continuous but their
+    /// slope jumps at every face of the grid, which the read-out MLP turns into creases of the
+    /// surface on a lattice of the feature grid's cells (visible on flat, axis-aligned faces).
+    #[default]
+    Trilinear,
+    /// The 27 cells around the nearest cell centre, weighted by the quadratic B-spline (per
+    /// axis `(1/2 - f)^2 / 2`, `3/4 - f^2`, `(1/2 + f)^2 / 2` at offset `f` from that centre):
+    /// the features and their slope are continuous everywhere, at 27/8 the gather's cost. A
+    /// B-spline smooths rather than interpolates, so the features at a cell centre are a blend
+    /// of its neighbours'.
+    Bspline,
 }
 
 impl Default for GridConfig {
@@ -51,6 +72,7 @@ impl Default for GridConfig {
             hidden: 64,
             fine_features: 0,
             local_frequencies: 0,
+            interpolation: Interpolation::Trilinear,
         }
     }
 }

@@ -4,8 +4,9 @@
 //! Every query sees only the features around it, so the decoder learns local geometry (a leg,
 //! a slat) once for the whole box instead of through global attention over a few tokens; on a
 //! CPU budget that is the difference between a field that fits thin parts and a flat one
-//! (MODELS.md). The convolutions run once per latent; a query costs a gather of 8 corners and
-//! the MLP, and its exact spatial gradient is the interpolation's plus the MLP's.
+//! (MODELS.md). The convolutions run once per latent; a query costs a gather of 8 corners (27
+//! with the B-spline) and the MLP, and its exact spatial gradient is the interpolation's plus
+//! the MLP's.
 
 use std::sync::Arc;
 
@@ -18,7 +19,7 @@ use burn::tensor::{Device, IndexingUpdateOp, Int, Tensor, TensorData};
 use crate::embed::PointEmbed;
 use crate::vae::sparse_conv;
 use crate::vae::weighted_gather::{GatherPlan, weighted_gather};
-use crate::vae::{Posterior, VaeConfig};
+use crate::vae::{Interpolation, Posterior, VaeConfig};
 
 /// The grid VAE's modules ([`crate::vae::VaeArchitecture::Grid`]).
 #[derive(Module, Debug)]
@@ -46,6 +47,9 @@ pub struct GridVae {
     pub(crate) mlp: [Linear; 2],
     pub(crate) to_sdf: Linear,
     pub(crate) cells: usize,
+    /// Whether the feature grid is read with the quadratic B-spline
+    /// ([`Interpolation::Bspline`]) instead of trilinearly.
+    pub(crate) bspline: bool,
 }
 
 /// The decoder's latent-only part: the feature grid, one row per cell, and the finer grid
@@ -123,48 +127,76 @@ fn cell_of(v: f32, r: usize) -> Option<usize> {
     (u >= 0.0 && u <= r as f32).then(|| (u as usize).min(r - 1))
 }
 
-/// Trilinear interpolation of a cell-centred grid of `s` cells per axis at the points `xyz`
-/// (flat), for batch rows `b = point / per_batch`: the 8 corner rows, their weights, and the
-/// weights' derivatives along x, y and z. Near the border the weights extrapolate linearly, so
-/// the field and its gradient stay continuous up to the box's faces.
+/// The interpolation of a cell-centred grid of `s` cells per axis at the points `xyz` (flat),
+/// for batch rows `b = point / per_batch`: each point's `per_point` cell rows (8 for the
+/// trilinear weights, 27 for the quadratic B-spline), their weights, and the weights'
+/// derivatives along x, y and z. Near the border the weights extrapolate (linearly, or the
+/// B-spline's quadratics), so the field and its gradient stay continuous up to the box's
+/// faces.
 struct Corners {
+    per_point: usize,
     rows: Vec<i64>,
     weights: Vec<f32>,
     /// `[point][axis][corner]`
     tangents: Vec<f32>,
 }
 
-fn corners(xyz: &[f32], per_batch: usize, s: usize, with_tangents: bool) -> Corners {
+/// Along one axis at grid coordinate `u` (cell `i`'s centre at `u = i`): the first cell read,
+/// and the weights of the cells from it on and their derivatives in `u` (2 cells for the
+/// trilinear weights, 3 for the B-spline).
+fn axis_weights(u: f32, s: usize, bspline: bool) -> (usize, [f32; 3], [f32; 3]) {
+    if bspline {
+        let i = u.round().clamp(1.0, (s - 2) as f32);
+        let f = u - i;
+        let w = [
+            0.5 * (0.5 - f) * (0.5 - f),
+            0.75 - f * f,
+            0.5 * (0.5 + f) * (0.5 + f),
+        ];
+        (i as usize - 1, w, [f - 0.5, -2.0 * f, 0.5 + f])
+    } else {
+        let i = u.floor().clamp(0.0, (s - 2) as f32);
+        let t = u - i;
+        (i as usize, [1.0 - t, t, 0.0], [-1.0, 1.0, 0.0])
+    }
+}
+
+fn corners(
+    xyz: &[f32],
+    per_batch: usize,
+    s: usize,
+    with_tangents: bool,
+    interpolation: Interpolation,
+) -> Corners {
     let n = xyz.len() / 3;
+    let bspline = interpolation == Interpolation::Bspline;
+    let m = if bspline { 3 } else { 2 };
+    let k_all = m * m * m;
     let mut c = Corners {
-        rows: Vec::with_capacity(8 * n),
-        weights: Vec::with_capacity(8 * n),
-        tangents: Vec::with_capacity(if with_tangents { 24 * n } else { 0 }),
+        per_point: k_all,
+        rows: Vec::with_capacity(k_all * n),
+        weights: Vec::with_capacity(k_all * n),
+        tangents: Vec::with_capacity(if with_tangents { 3 * k_all * n } else { 0 }),
     };
     let du = 0.5 * s as f32; // du/dx
     for p in 0..n {
         let base = (p / per_batch * s * s * s) as i64;
-        let mut i0 = [0usize; 3];
-        let mut t = [0f32; 3];
-        for a in 0..3 {
-            let u = (xyz[3 * p + a] + 1.0) * du - 0.5;
-            let i = u.floor().clamp(0.0, (s - 2) as f32);
-            i0[a] = i as usize;
-            t[a] = u - i;
-        }
-        let w = |a: usize, d: usize| if d == 0 { 1.0 - t[a] } else { t[a] };
-        let dw = |d: usize| if d == 0 { -du } else { du };
-        for k in 0..8 {
-            let d = [k >> 2, (k >> 1) & 1, k & 1];
-            let cell = ((i0[0] + d[0]) * s + i0[1] + d[1]) * s + i0[2] + d[2];
+        let axes: [(usize, [f32; 3], [f32; 3]); 3] =
+            std::array::from_fn(|a| axis_weights((xyz[3 * p + a] + 1.0) * du - 0.5, s, bspline));
+        let w = |a: usize, d: usize| axes[a].1[d];
+        let dw = |a: usize, d: usize| axes[a].2[d] * du;
+        let offsets = |k: usize| [k / (m * m), (k / m) % m, k % m];
+        for k in 0..k_all {
+            let d = offsets(k);
+            let cell = ((axes[0].0 + d[0]) * s + axes[1].0 + d[1]) * s + axes[2].0 + d[2];
             c.rows.push(base + cell as i64);
             c.weights.push(w(0, d[0]) * w(1, d[1]) * w(2, d[2]));
         }
         if with_tangents {
             for a in 0..3 {
-                for k in 0..8 {
-                    let d = [k >> 2, (k >> 1) & 1, k & 1];
-                    let mut v = dw(d[a]);
+                for k in 0..k_all {
+                    let d = offsets(k);
+                    let mut v = dw(a, d[a]);
                     for o in (0..3).filter(|&o| o != a) {
                         v *= w(o, d[o]);
                     }
@@ -177,6 +209,14 @@ fn corners(xyz: &[f32], per_batch: usize, s: usize, with_tangents: bool) -> Corn
 }
 
 impl GridVae {
+    fn interpolation(&self) -> Interpolation {
+        if self.bspline {
+            Interpolation::Bspline
+        } else {
+            Interpolation::Trilinear
+        }
+    }
+
     /// A freshly initialised grid VAE.
     pub fn new(config: &VaeConfig, device: &Device) -> Self {
         let g = &config.grid;
@@ -211,6 +251,7 @@ impl GridVae {
             mlp: [lin(2 * f, h), lin(h, h)],
             to_sdf: lin(h, 1),
             cells: g.cells,
+            bspline: g.interpolation == Interpolation::Bspline,
         }
     }
 
@@ -391,7 +432,7 @@ impl GridVae {
         let read = |size: usize| {
             let mut index = vec![-1i64; b * size * size * size];
             for (flat, n) in &points {
-                for row in corners(flat, *n, size, false).rows {
+                for row in corners(flat, *n, size, false, self.interpolation()).rows {
                     index[row as usize] = 0;
                 }
             }
@@ -473,6 +514,7 @@ impl GridVae {
             x,
             &flat,
             with_tangents,
+            self.interpolation(),
         );
         if let (Some(rows), Some(proj)) = (&grid.fine, &self.fine_proj) {
             let fine = interpolate_rows(
@@ -482,6 +524,7 @@ impl GridVae {
                 x,
                 &flat,
                 with_tangents,
+                self.interpolation(),
             );
             out.features = out.features + proj.forward(fine.features);
             out.tangents = match (out.tangents, fine.tangents) {
@@ -648,9 +691,9 @@ fn conv_rows(conv: &Conv3d, patches: Tensor<2>) -> Tensor<2> {
     }
 }
 
-/// Trilinear interpolation of the grid `rows` of `size` cells per axis at the points `x`
-/// (`flat`: their coordinates), and the interpolation's tangents along x, y and z; `index`
-/// maps the full layout's cells to `rows` where only some were computed.
+/// The interpolation of the grid `rows` of `size` cells per axis at the points `x` (`flat`:
+/// their coordinates), and the interpolation's tangents along x, y and z; `index` maps the
+/// full layout's cells to `rows` where only some were computed.
 fn interpolate_rows(
     rows: &Tensor<2>,
     size: usize,
@@ -658,9 +701,11 @@ fn interpolate_rows(
     x: &Tensor<3>,
     flat: &[f32],
     with_tangents: bool,
+    interpolation: Interpolation,
 ) -> Interp {
     let [b, n, _] = x.dims();
-    let mut c = corners(flat, n, size, with_tangents);
+    let mut c = corners(flat, n, size, with_tangents, interpolation);
+    let k = c.per_point;
     if let Some(index) = index {
         for r in &mut c.rows {
             *r = index[*r as usize];
@@ -672,30 +717,30 @@ fn interpolate_rows(
     }
     let f = rows.dims()[1];
     let corner_rows: Vec<usize> = c.rows.iter().map(|&r| r as usize).collect();
-    // The tangents' output rows are axis-major, (batch, axis, point): each a point's 8
+    // The tangents' output rows are axis-major, (batch, axis, point): each a point's k
     // corners weighted by the weights' derivative along the axis.
     let tangents = with_tangents.then(|| {
-        let mut index = Vec::with_capacity(24 * b * n);
-        let mut weights = Vec::with_capacity(24 * b * n);
+        let mut index = Vec::with_capacity(3 * k * b * n);
+        let mut weights = Vec::with_capacity(3 * k * b * n);
         for batch in 0..b {
             for a in 0..3 {
                 for q in batch * n..(batch + 1) * n {
-                    index.extend_from_slice(&corner_rows[8 * q..8 * q + 8]);
-                    weights.extend_from_slice(&c.tangents[(3 * q + a) * 8..][..8]);
+                    index.extend_from_slice(&corner_rows[k * q..k * q + k]);
+                    weights.extend_from_slice(&c.tangents[(3 * q + a) * k..][..k]);
                 }
             }
         }
         let plan = Arc::new(GatherPlan {
             index,
             weights,
-            per_row: 8,
+            per_row: k,
         });
         weighted_gather(rows.clone(), &plan).reshape([b, 3 * n, f])
     });
     let plan = Arc::new(GatherPlan {
         index: corner_rows,
         weights: c.weights,
-        per_row: 8,
+        per_row: k,
     });
     let features = weighted_gather(rows.clone(), &plan).reshape([b, n, f]);
     Interp { features, tangents }
@@ -719,6 +764,48 @@ fn matmul_weight(t: Tensor<3>, l: &Linear) -> Tensor<3> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Along one axis of 6 cells, a field `g(i)` at the cell centres read at `u`, and its
+    /// slope in `u`.
+    fn read_1d(g: &[f32], u: f32, bspline: bool) -> (f32, f32) {
+        let (i0, w, dw) = axis_weights(u, g.len(), bspline);
+        let m = if bspline { 3 } else { 2 };
+        (0..m).fold((0.0, 0.0), |(v, d), k| {
+            (v + w[k] * g[i0 + k], d + dw[k] * g[i0 + k])
+        })
+    }
+
+    /// Both interpolations weigh to one and give back a linear field and its slope exactly,
+    /// inside the box and past its border; the B-spline's slope of a curved field is
+    /// continuous where it changes cells (u = i + 1/2) and the trilinear one's jumps at the
+    /// centres (u = i).
+    #[test]
+    fn bspline_weights_are_smooth_where_trilinear_ones_crease() {
+        let linear: Vec<f32> = (0..6).map(|i| 0.3 * i as f32 - 0.7).collect();
+        for bspline in [false, true] {
+            for step in 0..=70 {
+                let u = -0.5 + step as f32 * 0.1;
+                let (_, w, _) = axis_weights(u, 6, bspline);
+                assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-5, "{u} {w:?}");
+                let (v, d) = read_1d(&linear, u, bspline);
+                assert!((v - (0.3 * u - 0.7)).abs() < 1e-5, "{bspline} at {u}: {v}");
+                assert!((d - 0.3).abs() < 1e-5, "{bspline} slope at {u}: {d}");
+            }
+        }
+        let curved = [0.0, 1.0, 0.0, 1.0, 0.0, 1.0];
+        let jump = |u: f32, bspline: bool| {
+            let e = 1e-3;
+            let (v0, d0) = read_1d(&curved, u - e, bspline);
+            let (v1, d1) = read_1d(&curved, u + e, bspline);
+            ((v1 - v0).abs(), (d1 - d0).abs())
+        };
+        for i in 1..4 {
+            let (dv, dd) = jump(i as f32 + 0.5, true);
+            assert!(dv < 1e-2 && dd < 1e-2, "B-spline at {i}.5: {dv} {dd}");
+            let (dv, dd) = jump(i as f32 + 1.0, false);
+            assert!(dv < 1e-2 && dd > 0.3, "trilinear at {}: {dv} {dd}", i + 1);
+        }
+    }
 
     /// A point's offset is -1 at its cell's lower face, 0 at its centre, near 1 at its upper
     /// face; the box's upper face and points outside take the nearest cell's face.

@@ -12,7 +12,7 @@ mod sparse_conv;
 mod weighted_gather;
 mod widen;
 
-pub use config::{GridConfig, VaeArchitecture, VaeConfig};
+pub use config::{GridConfig, Interpolation, VaeArchitecture, VaeConfig};
 pub use decoder::VecSetTokens;
 pub use dispatch::{DecoderTokens, Vae};
 pub use grid::{FeatureGrid, GridVae};

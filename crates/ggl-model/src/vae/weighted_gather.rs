@@ -1,5 +1,5 @@
 //! Weighted sums of gathered rows, `out[r] = Σ_c w[r, c] · rows[idx[r, c]]`, as one recorded
-//! operation: the grid decoder's trilinear interpolation (8 corners a point) and its
+//! operation: the grid decoder's interpolation (8 corners a point, 27 with the B-spline) and its
 //! tangents along x, y and z.
 //!
 //! Through burn's operations the interpolation is a `select` of every point's 8 corner rows
