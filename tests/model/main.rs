@@ -4,6 +4,7 @@ mod common;
 mod encoder;
 mod fit;
 mod frame;
+mod freeze;
 mod gaps;
 mod gradients;
 mod init_and_persistence;

@@ -41,6 +41,11 @@ pub struct TrainVaeArgs {
     /// grid model is narrower (overrides the config's "init"; ignored with --resume).
     #[arg(long)]
     pub init: Option<PathBuf>,
+    /// Train the decoder alone, the encoder's weights fixed, so that every latent (and a
+    /// prior trained on them) stays as it was (sets the config's "freeze_encoder"; ignored
+    /// with --resume).
+    #[arg(long)]
+    pub freeze_encoder: bool,
 }
 
 #[derive(Debug, Args)]

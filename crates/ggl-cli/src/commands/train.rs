@@ -144,6 +144,9 @@ pub fn vae(args: &TrainVaeArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &args.init {
         train.init = Some(dir.clone());
     }
+    if args.freeze_encoder {
+        train.freeze_encoder = true;
+    }
     let dev = autodiff_device();
     with_progress("the VAE", run, train.steps, |on| {
         train_vae(&run.data, &run.out, &model, &train, run.resume, &dev, on)

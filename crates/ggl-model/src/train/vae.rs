@@ -80,6 +80,12 @@ pub struct TrainVaeConfig {
     /// channels unread at first (`ggl_model::vae::check_widening`). Ignored on resume.
     /// Default none.
     pub init: Option<PathBuf>,
+    /// Train the decoder alone: the encoder's parameters get no gradient and stay as they
+    /// start ([`Vae::with_encoder_frozen`]), so every shape's latent stays what it was and a
+    /// prior trained on the starting model's latents stays valid. Meant with `init`, to
+    /// fine-tune a trained model's decoder (say to another `grid.interpolation`). The KL
+    /// term then has no parameter to act on. Default false.
+    pub freeze_encoder: bool,
 }
 
 fn one_shard() -> usize {
@@ -108,6 +114,7 @@ impl Default for TrainVaeConfig {
             data: BatchConfig::default(),
             shards: 2,
             init: None,
+            freeze_encoder: false,
         }
     }
 }
@@ -416,6 +423,15 @@ pub fn train_vae(
         |vae, step| {
             let batch = draw_vae_batch(&set, &vc, &tc, step)?;
             let shards = tc.shards.clamp(1, tc.batch);
+            // The same parameters (ids and values) with the encoder's taken out of autodiff:
+            // their gradients are never formed, and the optimiser steps only the others.
+            let frozen;
+            let vae = if tc.freeze_encoder {
+                frozen = vae.clone().with_encoder_frozen();
+                &frozen
+            } else {
+                vae
+            };
             sharded(vae, shards, |vae, k| {
                 let range = tc.batch * k / shards..tc.batch * (k + 1) / shards;
                 let l = vae_loss(vae, &batch, range, &vc, &tc, device);

@@ -3,6 +3,7 @@
 mod config;
 mod decoder;
 mod dispatch;
+mod freeze;
 mod grid;
 mod model;
 mod oracle;
