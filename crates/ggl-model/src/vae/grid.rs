@@ -47,9 +47,9 @@ pub struct GridVae {
     pub(crate) mlp: [Linear; 2],
     pub(crate) to_sdf: Linear,
     pub(crate) cells: usize,
-    /// Whether the feature grid is read with the quadratic B-spline
-    /// ([`Interpolation::Bspline`]) instead of trilinearly.
-    pub(crate) bspline: bool,
+    /// How the feature grid is read at a query; a setting, not a weight.
+    #[module(skip)]
+    pub(crate) interpolation: Interpolation,
 }
 
 /// The decoder's latent-only part: the feature grid, one row per cell, and the finer grid
@@ -209,14 +209,6 @@ fn corners(
 }
 
 impl GridVae {
-    fn interpolation(&self) -> Interpolation {
-        if self.bspline {
-            Interpolation::Bspline
-        } else {
-            Interpolation::Trilinear
-        }
-    }
-
     /// A freshly initialised grid VAE.
     pub fn new(config: &VaeConfig, device: &Device) -> Self {
         let g = &config.grid;
@@ -251,7 +243,7 @@ impl GridVae {
             mlp: [lin(2 * f, h), lin(h, h)],
             to_sdf: lin(h, 1),
             cells: g.cells,
-            bspline: g.interpolation == Interpolation::Bspline,
+            interpolation: g.interpolation,
         }
     }
 
@@ -432,7 +424,7 @@ impl GridVae {
         let read = |size: usize| {
             let mut index = vec![-1i64; b * size * size * size];
             for (flat, n) in &points {
-                for row in corners(flat, *n, size, false, self.interpolation()).rows {
+                for row in corners(flat, *n, size, false, self.interpolation).rows {
                     index[row as usize] = 0;
                 }
             }
@@ -514,7 +506,7 @@ impl GridVae {
             x,
             &flat,
             with_tangents,
-            self.interpolation(),
+            self.interpolation,
         );
         if let (Some(rows), Some(proj)) = (&grid.fine, &self.fine_proj) {
             let fine = interpolate_rows(
@@ -524,7 +516,7 @@ impl GridVae {
                 x,
                 &flat,
                 with_tangents,
-                self.interpolation(),
+                self.interpolation,
             );
             out.features = out.features + proj.forward(fine.features);
             out.tangents = match (out.tangents, fine.tangents) {
