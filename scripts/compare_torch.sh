@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ggl against PyTorch on this machine, in one run: the GG-Langevin step of the built-in (grid)
 # model and of the VecSet at its default size (128 tokens x 16, width 128), and the VAE
-# training step of the built-in model, of the 16^3 latent grid and of that VecSet at the
+# training step of configs/long-vae.json (the built-in architecture, read trilinearly), of the
+# 16^3 latent grid and of that VecSet at the
 # built-in model's training data (batch 16, 1024 input points, 1536 queries, eikonal on 256);
 # then the ratios.
 #
@@ -80,7 +81,7 @@ for round in $(seq "$ROUNDS"); do
     echo "== round $round of $ROUNDS"
     cargo bench -p ggl --bench model -- "embedded_model/gg_langevin_step" > "$WORK/criterion.log" 2>&1
     ggl_grid_step=$(median_ms embedded_model/gg_langevin_step)
-    torch_grid_step=$(torch_ms grid step)
+    torch_grid_step=$(torch_ms grid-bspline step)
     cargo bench -p ggl --bench model -- "model_default_size/gg_langevin_step" >> "$WORK/criterion.log" 2>&1
     ggl_vecset_step=$(median_ms model_default_size/gg_langevin_step)
     torch_vecset_step=$(torch_ms vecset step)
@@ -109,9 +110,9 @@ import statistics, sys
 out, version, rounds = sys.argv[1], sys.argv[2], sys.argv[3]
 runs = [[float(x) for x in line.split(",")] for line in open(rounds) if line.strip()]
 names = [
-    "GG-Langevin step, built-in grid model",
+    "GG-Langevin step, built-in grid model (B-spline read)",
     "GG-Langevin step, VecSet 128 x 16, width 128",
-    "VAE training step, built-in model, batch 16",
+    "VAE training step, configs/long-vae.json (trilinear read), batch 16",
     "VAE training step, 16^3 latent (configs/long-vae16.json), batch 16",
     "VAE training step, VecSet 128 x 16, width 128 (configs/compare-vecset.json), batch 16",
 ]

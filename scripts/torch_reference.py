@@ -3,10 +3,13 @@
 
 The models have the shapes and the layers of ggl's own (random weights; timing only):
 
-- ``grid``: the built-in VAE (`crates/ggl-model/models/default/vae/config.json`: 8^3 latent
-  cells of 8 channels, width 64, a 16^3 feature grid of 32 channels, a 64-wide read-out MLP,
+- ``grid``: the 8^3 grid VAE of `configs/long-vae.json` (8^3 latent cells of 8 channels,
+  width 64, a 16^3 feature grid of 32 channels read trilinearly, a 64-wide read-out MLP,
   4 Fourier frequencies) with the built-in prior (64 patch tokens of 2^3 cells, width 128,
   4 heads, 4 blocks, adaLN, GEGLU feed-forward, EDM preconditioning);
+- ``grid-bspline``: the same with the feature grid read by the quadratic B-spline over the
+  3^3 cells around each query, as the built-in VAE reads it
+  (`crates/ggl-model/models/default/vae/config.json`, `"interpolation": "bspline"`);
 - ``grid16``: the same on a 16^3 latent grid (`configs/long-vae16.json`: a 32^3 feature grid)
   with its prior's shape (`configs/long-prior16.json`: 64 patch tokens of 4^3 cells);
 - ``vecset``: the VecSet VAE at `VaeConfig::default()` (128 tokens of 16 channels, width 128,
@@ -52,9 +55,9 @@ class PointEmbed(nn.Module):
 
 
 class GridVae(nn.Module):
-    def __init__(self, cells=8, channels=8, width=64, features=32, hidden=64, frequencies=4):
+    def __init__(self, cells=8, channels=8, width=64, features=32, hidden=64, frequencies=4, bspline=False):
         super().__init__()
-        self.cells, self.channels = cells, channels
+        self.cells, self.channels, self.bspline = cells, channels, bspline
         self.point_embed = PointEmbed(frequencies, width)
         self.point_mlp = nn.ModuleList([nn.Linear(width, width), nn.Linear(width, width)])
         self.encoder_convs = nn.ModuleList([nn.Conv3d(width, width, 3, padding=1) for _ in range(2)])
@@ -100,17 +103,25 @@ class GridVae(nn.Module):
         rows, s = grid
         b, n, _ = x.shape
         u = (x + 1) * 0.5 * s - 0.5
-        i0 = u.detach().floor().clamp(0, s - 2)
-        t = u - i0
-        i0 = i0.long()
+        if self.bspline:
+            # quadratic B-spline over the 3 cells around the nearest centre, per axis
+            i = u.detach().round().clamp(1, s - 2)
+            f = u - i
+            weights = [0.5 * (0.5 - f) ** 2, 0.75 - f * f, 0.5 * (0.5 + f) ** 2]
+            i0, m = i.long() - 1, 3
+        else:
+            i = u.detach().floor().clamp(0, s - 2)
+            t = u - i
+            weights = [1 - t, t]
+            i0, m = i.long(), 2
         base = (torch.arange(b) * s ** 3).view(b, 1)
         feats = 0
-        for k in range(8):
-            d = [(k >> 2) & 1, (k >> 1) & 1, k & 1]
+        for k in range(m ** 3):
+            d = [k // (m * m), (k // m) % m, k % m]
             cell = ((i0[..., 0] + d[0]) * s + i0[..., 1] + d[1]) * s + i0[..., 2] + d[2]
             w = 1
             for a in range(3):
-                w = w * (t[..., a] if d[a] else 1 - t[..., a])
+                w = w * weights[d[a]][..., a]
             feats = feats + rows[(cell + base).flatten()].view(b, n, -1) * w.unsqueeze(-1)
         h = torch.cat([feats, self.query_embed(x)], -1)
         for l in self.mlp:
@@ -266,6 +277,8 @@ def models(name):
     if name == "grid":
         vae = GridVae()
         return vae, Denoiser(512, 8, 128, patch=2)
+    if name == "grid-bspline":
+        return GridVae(bspline=True), Denoiser(512, 8, 128, patch=2)
     if name == "grid16":
         return GridVae(cells=16), Denoiser(4096, 8, 128, patch=4)
     vae = VecSetVae()
@@ -325,7 +338,7 @@ def vae_train_step(vae, opt, batch=16, inputs=1024, queries=1536, eikonal=256):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--model", choices=["grid", "grid16", "vecset"], default="grid")
+    ap.add_argument("--model", choices=["grid", "grid-bspline", "grid16", "vecset"], default="grid")
     ap.add_argument("--loop", choices=["step", "train"], default="step")
     ap.add_argument("--iters", type=int, default=0, help="timed iterations (default: 60 steps, 12 training steps)")
     ap.add_argument("--warmup", type=int, default=5)
