@@ -2,9 +2,8 @@
 # ggl against PyTorch on this machine, in one run: the GG-Langevin step of the built-in (grid)
 # model and of the VecSet at its default size (128 tokens x 16, width 128), and the VAE
 # training step of configs/long-vae.json (the built-in architecture, read trilinearly), of the
-# 16^3 latent grid and of that VecSet at the
-# built-in model's training data (batch 16, 1024 input points, 1536 queries, eikonal on 256);
-# then the ratios.
+# 16^3 latent grid and of that VecSet at the built-in model's training data (batch 16, 1024
+# input points, 1536 queries, eikonal on 256); then the ratios.
 #
 #   scripts/compare_torch.sh [--install]
 #
