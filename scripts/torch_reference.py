@@ -274,11 +274,8 @@ class Denoiser(nn.Module):
 
 
 def models(name):
-    if name == "grid":
-        vae = GridVae()
-        return vae, Denoiser(512, 8, 128, patch=2)
-    if name == "grid-bspline":
-        return GridVae(bspline=True), Denoiser(512, 8, 128, patch=2)
+    if name in ("grid", "grid-bspline"):
+        return GridVae(bspline=name == "grid-bspline"), Denoiser(512, 8, 128, patch=2)
     if name == "grid16":
         return GridVae(cells=16), Denoiser(4096, 8, 128, patch=4)
     vae = VecSetVae()
