@@ -195,29 +195,54 @@ fn bench_tabulates_resumes_and_reads_the_authors_layout() {
     let map_case = out.join("sparse/cases/chair-test-s0-00000/map.json");
     let before = std::fs::metadata(&map_case).unwrap().modified().unwrap();
     // Resuming finds every case done and recomputes nothing.
-    let (o, _, stderr) = bench(&["--steps", "3"]);
-    assert!(o.status.success(), "{stderr}");
-    assert_eq!(
-        std::fs::metadata(&map_case).unwrap().modified().unwrap(),
-        before
-    );
+    let resumes_without_recomputing = || {
+        let (o, _, stderr) = bench(&["--steps", "3"]);
+        assert!(o.status.success(), "{stderr}");
+        assert_eq!(
+            std::fs::metadata(&map_case).unwrap().modified().unwrap(),
+            before
+        );
+    };
+    resumes_without_recomputing();
     assert_eq!(json(&out.join("sparse/bench.json"))["cases"], doc["cases"]);
     // A folder made before an override existed resumes: the missing field takes its default.
     let settings = out.join("sparse/settings.json");
     let mut s = json(&settings);
     s["overrides"].as_object_mut().unwrap().remove("smooth");
     std::fs::write(&settings, serde_json::to_string(&s).unwrap()).unwrap();
-    let (o, _, stderr) = bench(&["--steps", "3"]);
-    assert!(o.status.success(), "{stderr}");
-    assert_eq!(
-        std::fs::metadata(&map_case).unwrap().modified().unwrap(),
-        before
-    );
+    resumes_without_recomputing();
     // Other settings in the same folder are refused.
     let (o, _, stderr) = bench(&["--steps", "3", "--smooth", "2"]);
     assert_clean_failure(&o, &stderr, "other settings");
     let (o, _, stderr) = bench(&["--steps", "4"]);
     assert_clean_failure(&o, &stderr, "other settings");
+    // So are another model and a preset whose values changed: the folder records the model's
+    // digest and the preset's row.
+    let s = json(&settings);
+    let digest = s["model"].as_str().unwrap().to_string();
+    assert_eq!(digest.len(), 16, "{s}");
+    let lambda = s["sampler"]["lambda"].as_f64().unwrap();
+    assert!((lambda - 0.1).abs() < 1e-6, "{s}");
+    let refused_with = |edit: &dyn Fn(&mut Value), message: &str| {
+        let mut t = s.clone();
+        edit(&mut t);
+        std::fs::write(&settings, serde_json::to_string(&t).unwrap()).unwrap();
+        let (o, _, stderr) = bench(&["--steps", "3"]);
+        assert_clean_failure(&o, &stderr, message);
+    };
+    refused_with(
+        &|t| t["model"] = "0123456789abcdef".into(),
+        "other settings",
+    );
+    refused_with(&|t| t["sampler"]["lambda"] = 0.5.into(), "other settings");
+    refused_with(
+        &|t| {
+            t.as_object_mut().unwrap().remove("model");
+        },
+        "does not record the model",
+    );
+    std::fs::write(&settings, serde_json::to_string(&s).unwrap()).unwrap();
+    resumes_without_recomputing();
 
     // The authors' layout: scans and ground-truth points given.
     let authors = dir.path().join("authors");

@@ -199,6 +199,50 @@ fn a_model_folder_without_a_prior_serves_the_encoder_only() {
     }
 }
 
+/// A model's digest depends on its weights and configs, not on where it was loaded from:
+/// `ggl bench` records it, so that a folder resumed with another model is refused.
+#[test]
+fn the_digest_tells_models_apart_and_survives_a_reload() {
+    use ggl_model::reconstruct::load_model;
+    use ggl_model::seeding::build_seeded;
+    let device = Device::flex().autodiff();
+    let cfg = tiny_vae();
+    let folder = |seed: u64, prior: bool| {
+        let dir = tempfile::tempdir().unwrap();
+        let vae = build_seeded(&device, seed, || Vae::new(&cfg, &device));
+        save_run(&dir.path().join("vae"), &cfg, &vae).unwrap();
+        if prior {
+            let dc = tiny_denoiser();
+            let den = build_seeded(&device, seed, || Denoiser::new(&dc, &device));
+            save_run(&dir.path().join("prior"), &dc, &den).unwrap();
+        }
+        dir
+    };
+    let digest = |dir: &tempfile::TempDir| load_model(dir.path(), &device).unwrap().digest();
+    let (a, b) = (folder(1, true), folder(2, true));
+    let a_again = tempfile::tempdir().unwrap();
+    for f in [
+        "vae/config.json",
+        "vae/model.bpk",
+        "prior/config.json",
+        "prior/model.bpk",
+    ] {
+        let to = a_again.path().join(f);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(a.path().join(f), to).unwrap();
+    }
+    let d = digest(&a);
+    assert_eq!(d.len(), 16);
+    assert_eq!(d, digest(&a), "the same folder loaded twice");
+    assert_eq!(d, digest(&a_again), "the same weights in another folder");
+    assert_ne!(d, digest(&b), "other weights");
+    assert_ne!(
+        d,
+        digest(&folder(1, false)),
+        "the same VAE without its prior"
+    );
+}
+
 /// A grid model's weights start a model with the finer grid (`ggl train vae --init`): the
 /// finer grid's projection starts at zero, so the new model's field is the old one's until
 /// training moves it; the other way round, a file with tensors the model lacks is refused.

@@ -59,6 +59,9 @@ pub struct BenchConfig {
     pub clean_points: usize,
     /// Shapes reconstructed at the same time.
     pub jobs: usize,
+    /// The model's fingerprint (`LatentModel::digest`): a run folder resumed with another
+    /// model is refused.
+    pub model: String,
 }
 
 /// The outcome of one shape and one method.

@@ -33,6 +33,15 @@ pub enum BenchError {
         /// The settings it records.
         recorded: String,
     },
+    /// A run folder made by a ggl that did not record the model and the preset's values, so
+    /// that its cases cannot be told to belong to this run.
+    #[error(
+        "{path} does not record the model and the preset's values its cases ran with (an older ggl made it); use another output folder"
+    )]
+    SettingsUnrecorded {
+        /// Its settings.json.
+        path: PathBuf,
+    },
     /// A benchmark with no method to run.
     #[error("no samplers to run")]
     NoMethods,

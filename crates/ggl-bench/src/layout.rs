@@ -54,7 +54,9 @@ pub(crate) fn mkdirs(path: &Path) -> Result<()> {
 }
 
 /// Record the settings of a run folder, or check that a resumed run keeps them (the methods
-/// and the number of jobs may change).
+/// and the number of jobs may change). They include the model's digest and the values of the
+/// preset's row, so that neither another model nor a ggl whose preset has changed reuses the
+/// folder's cases.
 pub(crate) fn check_settings(layout: &RunLayout, cfg: &BenchConfig) -> Result<()> {
     let path = layout.root().join("settings.json");
     let key = |c: &BenchConfig| {
@@ -65,6 +67,8 @@ pub(crate) fn check_settings(layout: &RunLayout, cfg: &BenchConfig) -> Result<()
             "resolution": c.resolution,
             "metric_points": c.metric_points,
             "clean_points": c.clean_points,
+            "model": c.model,
+            "sampler": c.overrides.preset.defaults(c.input.settings()),
         })
     };
     if path.is_file() {
@@ -76,6 +80,9 @@ pub(crate) fn check_settings(layout: &RunLayout, cfg: &BenchConfig) -> Result<()
             && let Ok(parsed) = serde_json::from_value::<Overrides>(o.clone())
         {
             *o = serde_json::to_value(parsed).expect("serialisable");
+        }
+        if old.get("model").is_none() || old.get("sampler").is_none() {
+            return Err(BenchError::SettingsUnrecorded { path });
         }
         if old != key(cfg) {
             return Err(BenchError::SettingsChanged {

@@ -10,6 +10,7 @@ mod block;
 mod default_model;
 pub mod denoiser;
 pub mod device;
+mod digest;
 mod embed;
 mod error;
 mod feed_forward;

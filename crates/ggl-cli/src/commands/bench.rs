@@ -22,7 +22,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let cfg = BenchConfig {
+    let mut cfg = BenchConfig {
         input,
         methods,
         overrides: Overrides {
@@ -35,6 +35,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         metric_points: 30_000,
         clean_points: 4096,
         jobs: args.jobs.unwrap_or(cores).max(1),
+        model: String::new(),
     };
     // Settings that no sampler can run with fail here, before any shape.
     ReconstructConfig::new(
@@ -47,6 +48,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("{}: no shapes", args.data.display());
     }
     let model = model(args.model.dir())?;
+    cfg.model = model.digest();
     let pb = bar((shapes.len() * cfg.methods.len()) as u64, "cases");
     let results = run_bench(&model, &shapes, &cfg, &args.out, &|done, total, r| {
         pb.set_length(total as u64);
