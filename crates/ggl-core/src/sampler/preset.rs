@@ -139,14 +139,16 @@ pub const TUNED_SPARSE: SamplerDefaults = SamplerDefaults {
 };
 
 /// The built-in model's incomplete-scan settings (BENCHMARKS.md, "Choosing the defaults"): the
-/// paper's schedule over 1000 steps instead of 5000, with lr 0.02 and lambda 0.03. On 4
-/// held-out shapes the paper's settings gave CD x100 4.84 / CA 34.7, 1000 steps 2.52 / 28.0,
-/// and 1000 steps at lr 0.02 and lambda 0.03 1.95 / 21.1 (the encoder: 6.01 / 24.7). Along the
-/// longer chain the guidance keeps reshaping the field to the scan's noise at sigma = 0.02,
-/// where the built-in prior removes little of it.
+/// paper's schedule over 1000 steps instead of 5000, with lr 0.02 and lambda 0.1. On 4
+/// held-out shapes and the trilinear pair built in before, the paper's settings gave CD x100
+/// 4.84 / CA 34.7, 1000 steps 2.52 / 28.0, and 1000 steps at lr 0.02 and lambda 0.03 1.95 /
+/// 21.1 (the encoder: 6.01 / 24.7): along the longer chain the guidance keeps reshaping the
+/// field to the scan's noise at sigma = 0.02, where the prior removes little of it. On the
+/// B-spline decoder built in now and all 20 held-out shapes, lambda 0.1 gave 1.87 / 16.9
+/// against 1.91 / 17.6 at 0.03, and every other sampler gained with it too.
 pub const TUNED_INCOMPLETE: SamplerDefaults = SamplerDefaults {
     steps: 1000,
     lr: 0.02,
-    lambda: 0.03,
+    lambda: 0.1,
     ..PAPER_INCOMPLETE
 };
